@@ -1,0 +1,61 @@
+# Fresh-machine entry points: `make demo` and `make test` (see README). Everything builds under .build/.
+# ROS 1 on Debian lives in /usr; /usr/bin must come first so that ROS tools use Debian's python3.
+SHELL := /bin/bash
+export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
+ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
+BUILD := $(ROOT)/.build
+WS := $(BUILD)/ws
+COLCON_WS := $(BUILD)/colcon_ws
+RESULTS := $(BUILD)/test_results
+JOBS ?= 2
+SOURCE_WS := source $(WS)/devel/setup.bash
+CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 -j$(JOBS)
+
+.PHONY: all setup build test test-core test-ros test-python lint colcon-check benchmark demo evaluate clean
+
+all: build
+
+setup: $(BUILD)/setup.stamp
+$(BUILD)/setup.stamp: tools/setup.sh tools/debian-packages.txt tools/lanelet2-version.txt
+	@mkdir -p $(BUILD)
+	bash tools/setup.sh
+	@touch $@
+
+$(WS)/src/dkff_localization:
+	@mkdir -p $(WS)/src
+	ln -sfn $(ROOT) $@
+
+build: setup $(WS)/src/dkff_localization
+	$(CATKIN_MAKE)
+
+# Every test: linters, gtest + rostest (catkin run_tests), Python tests, and the colcon build of the package.
+test: build lint
+	@rm -rf $(RESULTS) && mkdir -p $(RESULTS)
+	$(CATKIN_MAKE) tests
+	$(SOURCE_WS) && $(CATKIN_MAKE) run_tests -j1
+	$(SOURCE_WS) && cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
+	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
+	$(MAKE) --no-print-directory colcon-check
+	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
+
+lint: setup
+	catkin_lint --strict -W2 $(ROOT)
+	@if [ -n "$$(git -C $(ROOT) ls-files '*.py' 2>/dev/null)" ]; then \
+	  /usr/bin/python3 -m pyflakes $$(git -C $(ROOT) ls-files '*.py' 'scripts/*' 'nodes/*' | sort -u) ; fi
+
+# The package must also build with colcon (python3-colcon-ros) in a user's workspace.
+colcon-check: setup
+	@mkdir -p $(COLCON_WS)/src && ln -sfn $(ROOT) $(COLCON_WS)/src/dkff_localization
+	cd $(COLCON_WS) && colcon build --event-handlers console_cohesion- --cmake-args -DCMAKE_BUILD_TYPE=Release \
+	  -DCATKIN_ENABLE_TESTING=OFF -DPYTHON_EXECUTABLE=/usr/bin/python3
+
+benchmark: build
+	$(CATKIN_MAKE) dkff_core_benchmark
+	$(WS)/devel/lib/dkff_localization/dkff_core_benchmark --benchmark_min_time=0.2
+
+demo: build
+	@echo "The simulated demo is not built yet: running the core benchmark instead."
+	$(MAKE) --no-print-directory benchmark
+
+clean:
+	rm -rf $(BUILD)

@@ -1,0 +1,22 @@
+# Fails when a core source includes anything but Eigen, the C++ standard library or the core itself.
+# Usage: cmake -DROOT=<package dir> [-DFILES=<file;...>] -P check_core_includes.cmake
+if(NOT FILES)
+  file(GLOB_RECURSE FILES ${ROOT}/include/dkff_localization/core/*.h ${ROOT}/src/core/*.cpp ${ROOT}/src/core/*.h)
+endif()
+set(bad "")
+foreach(f ${FILES})
+  file(STRINGS ${f} lines REGEX "^[ \t]*#[ \t]*include")
+  foreach(line ${lines})
+    string(REGEX REPLACE "^[ \t]*#[ \t]*include[ \t]*[<\"]([^>\"]+)[>\"].*" "\\1" inc "${line}")
+    # Allowed: Eigen, unsupported Eigen, the core's own headers, and slash-free standard headers.
+    if(NOT inc MATCHES "^(Eigen/|unsupported/Eigen/|dkff_localization/core/)" AND inc MATCHES "/")
+      list(APPEND bad "${f}: ${inc}")
+    elseif(NOT inc MATCHES "/" AND NOT inc MATCHES "^[a-z_0-9]+$")
+      list(APPEND bad "${f}: ${inc}")
+    endif()
+  endforeach()
+endforeach()
+if(bad)
+  string(REPLACE ";" "\n  " msg "${bad}")
+  message(FATAL_ERROR "The core library must not include ROS or other non-Eigen headers:\n  ${msg}")
+endif()

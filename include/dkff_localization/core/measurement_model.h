@@ -1,0 +1,40 @@
+// Interface of the measurement models: one file per model under core/measurements/.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "dkff_localization/core/types.h"
+
+namespace dkff_localization {
+namespace core {
+
+class MeasurementModel {
+ public:
+  virtual ~MeasurementModel() = default;
+
+  /// Dimension of z.
+  virtual int dimension() const = 0;
+  virtual const char* name() const = 0;
+
+  /// Predicted measurement h(x) and its Jacobian H = dh/dx (dimension() x idx.size) at state x.
+  /// Returns false where h is undefined at x (e.g. a landmark behind the camera); h and H are then unspecified.
+  virtual bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const = 0;
+
+  /// Innovation z - h in this measurement's convention (angle wrap, line sign ambiguity).
+  virtual Vector residual(const Vector& z, const Vector& h) const { return z - h; }
+};
+
+using MeasurementModelPtr = std::shared_ptr<const MeasurementModel>;
+
+/// One measurement for a local filter. With one candidate model the association is known (map_id given or no
+/// map element involved). With several, the local filter associates it at update time by gated nearest
+/// neighbour in measurement space and drops it when two candidates fall inside the gate (ambiguous).
+struct Measurement {
+  std::vector<MeasurementModelPtr> candidates;
+  Vector z;  ///< measured value
+  Matrix R;  ///< measurement noise covariance, symmetric positive definite
+};
+
+}  // namespace core
+}  // namespace dkff_localization

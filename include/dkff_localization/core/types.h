@@ -1,0 +1,56 @@
+// Basic types of the ROS-free estimation core: vectors, the state layout of the two motion models, angles.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace dkff_localization {
+namespace core {
+
+using Vector = Eigen::VectorXd;
+using Matrix = Eigen::MatrixXd;
+using Vector2 = Eigen::Vector2d;
+using Vector3 = Eigen::Vector3d;
+using Matrix3 = Eigen::Matrix3d;
+using Isometry3 = Eigen::Isometry3d;
+
+/// Where each physical quantity sits in a motion model's state vector; -1 where the model lacks it.
+/// Filter3D (paper eq 5): x y z vx vy vz yaw yaw_rate alpha alpha_rate phi c0 c1.
+/// Filter2D (paper eq 6): x y vx vy yaw yaw_rate phi.
+/// Positions [m] and velocities [m/s] are in the map frame (ENU); yaw [rad] from the map x axis;
+/// alpha [rad] is the climb angle, positive nose up (ROS pitch = -alpha); phi [rad] the front wheel angle;
+/// c0 [1/m] and c1 [1/m^2] the vertical clothoid parameters (eq 2-4).
+struct StateIndex {
+  int size = 0;
+  int x = -1, y = -1, z = -1;
+  int vx = -1, vy = -1, vz = -1;
+  int yaw = -1, yaw_rate = -1;
+  int alpha = -1, alpha_rate = -1;
+  int phi = -1;
+  int c0 = -1, c1 = -1;
+
+  static StateIndex filter3d();
+  static StateIndex filter2d();
+  static bool has(int i) { return i >= 0; }
+};
+
+inline StateIndex StateIndex::filter3d() {
+  StateIndex s;
+  s.size = 13;
+  s.x = 0, s.y = 1, s.z = 2, s.vx = 3, s.vy = 4, s.vz = 5, s.yaw = 6, s.yaw_rate = 7, s.alpha = 8,
+  s.alpha_rate = 9, s.phi = 10, s.c0 = 11, s.c1 = 12;
+  return s;
+}
+
+inline StateIndex StateIndex::filter2d() {
+  StateIndex s;
+  s.size = 7;
+  s.x = 0, s.y = 1, s.vx = 2, s.vy = 3, s.yaw = 4, s.yaw_rate = 5, s.phi = 6;
+  return s;
+}
+
+/// Wraps an angle to (-pi, pi].
+double wrapAngle(double angle_rad);
+
+}  // namespace core
+}  // namespace dkff_localization

@@ -1,0 +1,2 @@
+std_msgs/Header header         # frame_id: the camera optical frame; stamp: exposure time
+ImagePoint[] points

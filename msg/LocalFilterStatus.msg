@@ -1,0 +1,14 @@
+# State of one local filter of the decentralized Kalman filter (one per configured input).
+string name                    # input name from the `inputs` parameter
+string type                    # input type (gps, odometry, imu, steering, road_height, points3d, camera_points, camera_lines)
+time last_stamp                # stamp of the newest measurement fused
+uint64 used                    # measurements fused so far
+uint64 rejected_gate           # measurements rejected by the Mahalanobis gate
+uint64 rejected_invalid        # messages or measurements dropped as invalid (NaN, bad covariance, frame, ...)
+uint64 dropped_late            # measurements older than the out-of-order window
+float64 nis                    # normalized innovation squared of the last update
+float64 nis_average            # windowed average NIS divided by the measurement dimension (1 when consistent)
+float64 consistency            # local-vs-master chi-square statistic of the last update
+bool excluded                  # true while fault exclusion keeps this filter out of the fusion
+float64 time_offset            # [s] applied time offset (fixed or estimated)
+float64 time_offset_stddev     # [s] standard deviation of an online estimated offset; 0 when fixed
