@@ -39,8 +39,9 @@ include(cmake/ros.cmake OPTIONAL)
 
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/benchmark/bench_core.cpp")
-  add_executable(dkff_core_benchmark benchmark/bench_core.cpp)
-  target_link_libraries(dkff_core_benchmark ${PROJECT_NAME}_core benchmark::benchmark)
+  file(GLOB DKFF_BENCHMARKS CONFIGURE_DEPENDS benchmark/bench_*.cpp)
+  add_executable(dkff_core_benchmark ${DKFF_BENCHMARKS})
+  target_link_libraries(dkff_core_benchmark ${PROJECT_NAME}_core benchmark::benchmark_main)
   install(TARGETS dkff_core_benchmark RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
 
