@@ -46,7 +46,7 @@ lint: setup
 # The package must also build with colcon (python3-colcon-ros) in a user's workspace.
 colcon-check: setup
 	@mkdir -p $(COLCON_WS)/src && ln -sfn $(ROOT) $(COLCON_WS)/src/dkff_localization
-	cd $(COLCON_WS) && colcon build --event-handlers console_cohesion- --cmake-args -DCMAKE_BUILD_TYPE=Release \
+	cd $(COLCON_WS) && colcon build --event-handlers console_direct- --cmake-args -DCMAKE_BUILD_TYPE=Release \
 	  -DCATKIN_ENABLE_TESTING=OFF -DPYTHON_EXECUTABLE=/usr/bin/python3
 
 benchmark: build
