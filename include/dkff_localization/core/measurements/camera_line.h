@@ -1,0 +1,38 @@
+// A 3D map segment seen by a mono camera as an image line in Hesse normal form (paper eq 16-18).
+#pragma once
+
+#include <memory>
+
+#include "dkff_localization/core/measurement_model.h"
+#include "dkff_localization/core/measurements/camera_projection.h"
+
+namespace dkff_localization {
+namespace core {
+
+/// Pluecker matrix L = A B^T - B A^T of the homogeneous endpoints (eq 16), image line [l]x = P L P^T (eq 17),
+/// then the Hesse normal form about the principal point (eq 18):
+///   (u - cx) cos(gamma) + (v - cy) sin(gamma) = rho,   z = (rho [px] >= 0, gamma [rad] in (-pi, pi]).
+/// A segment crossing the camera plane is clipped to its visible part; evaluate() returns false when no part
+/// is in front of the camera or when the line projects to a point (it passes through the optical centre).
+class CameraLine : public MeasurementModel {
+ public:
+  CameraLine(std::shared_ptr<const CameraProjection> cam, const Vector3& a_map_m, const Vector3& b_map_m);
+
+  int dimension() const override { return 2; }
+  const char* name() const override { return "camera_line"; }
+  bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const override;
+
+  /// z - h with the sign ambiguity (rho, gamma) == (-rho, gamma + pi) resolved: the representation of h whose
+  /// gamma is closest to z's is used, and the gamma difference is wrapped to (-pi, pi].
+  Vector residual(const Vector& z, const Vector& h) const override;
+
+  const Vector3& a_map_m() const { return a_map_m_; }
+  const Vector3& b_map_m() const { return b_map_m_; }
+
+ private:
+  std::shared_ptr<const CameraProjection> cam_;
+  Vector3 a_map_m_, b_map_m_;
+};
+
+}  // namespace core
+}  // namespace dkff_localization
