@@ -9,46 +9,40 @@
 #include <string>
 #include <vector>
 
+#include "dkff_localization/core/local_filter_config.h"
 #include "dkff_localization/core/measurement_model.h"
 #include "dkff_localization/core/motion_model.h"
 
 namespace dkff_localization {
 namespace core {
 
-struct LocalFilterConfig {
-  std::string name;
-  double gate_probability = 0.999;  ///< chi-square quantile of the per-measurement Mahalanobis gate; <= 0 disables
-  int max_iterations = 1;           ///< iterated linearization about the local posterior (1 = plain EKF update)
-  bool fault_exclusion = true;      ///< exclude the filter while it is inconsistent with the master
-  double consistency_probability = 0.999;  ///< chi-square quantile of the local-vs-master test
-  double exclusion_time_s = 2.0;    ///< [s] continuously inconsistent this long -> excluded
-  double readmission_time_s = 2.0;  ///< [s] continuously consistent this long -> re-admitted
-  double nis_window_s = 5.0;        ///< [s] window of the running average NIS
-};
-
-struct LocalFilterStats {
-  double last_stamp_s = 0.0;
-  std::uint64_t used = 0;
-  std::uint64_t rejected_gate = 0;     ///< outside the gate, or ambiguous association
-  std::uint64_t rejected_invalid = 0;  ///< h(x) undefined, non-finite values, bad covariance
-  std::uint64_t dropped_late = 0;      ///< older than the out-of-order window
-  double nis = 0.0;                    ///< NIS of the last update
-  double nis_average = 0.0;            ///< windowed mean of NIS / dof (about 1 when consistent)
-  double consistency = 0.0;            ///< local-vs-master statistic of the last update
-  bool excluded = false;
-};
-
 struct DkffConfig {
   double out_of_order_window_s = 0.5;  ///< [s] older measurements are dropped and counted
   double epoch_tolerance_s = 1e-6;     ///< [s] measurements this close in time fuse in one epoch
+  std::size_t max_queued = 100000;     ///< queued (not yet fused) measurements beyond this are dropped and counted
+
+  /// Empty when usable, else a message naming the first bad field.
+  std::string validate() const;
+};
+
+/// Filter-wide counters.
+struct DkffStatistics {
+  std::uint64_t epochs = 0;            ///< fusion epochs processed (re-filtered ones counted again)
+  std::uint64_t refilters = 0;         ///< rewinds caused by out-of-order measurements
+  std::uint64_t dropped_queue_full = 0;
+  std::uint64_t fusion_failures = 0;   ///< epochs whose fused information matrix was not positive definite
+  std::size_t history_epochs = 0;      ///< epochs currently kept for re-filtering
+  std::size_t queued = 0;              ///< measurements waiting for processUntil
 };
 
 class Dkff {
  public:
+  /// Throws std::invalid_argument for a null model or a config that fails validate().
   explicit Dkff(std::shared_ptr<const MotionModel> model, const DkffConfig& config = DkffConfig());
   ~Dkff();
 
-  /// Adds a local filter and returns its id (0, 1, ...).
+  /// Adds a local filter and returns its id (0, 1, ...). Throws std::invalid_argument when config.validate()
+  /// fails.
   int addLocalFilter(const LocalFilterConfig& config);
   std::size_t numLocalFilters() const;
   const LocalFilterConfig& localFilterConfig(int id) const;
@@ -63,6 +57,8 @@ class Dkff {
   /// Queues a measurement for local filter `id` at time t_s. Returns false when it is dropped (not initialized,
   /// or older than the out-of-order window; counted in stats().dropped_late) or invalid (counted).
   bool addMeasurement(int id, double t_s, const Measurement& m);
+  /// The same without copying m.
+  bool addMeasurement(int id, double t_s, Measurement&& m);
 
   /// Fuses every queued measurement with stamp <= t_s in stamp order, one epoch per distinct stamp: predict the
   /// master to the stamp, feed (m, M) back, update the local filters that have data, fuse them in the master.
@@ -77,6 +73,7 @@ class Dkff {
   const Vector& state() const;
   const Matrix& covariance() const;
   const MotionModel& motionModel() const;
+  const DkffStatistics& statistics() const;
 
  private:
   struct Impl;

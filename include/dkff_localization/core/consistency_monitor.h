@@ -1,0 +1,114 @@
+// Sensor-level fault detection of one local filter (DESIGN.md section 3, beyond the paper): a windowed NIS
+// average, and the chi-square test of the local posterior against the master prior, x_i - m ~ N(0, M - P_i).
+// A filter inconsistent for exclusion_time_s without interruption is excluded from the fusion (it keeps
+// updating to monitor itself) and re-admitted after readmission_time_s without interruption of consistency.
+#pragma once
+
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <utility>
+
+#include "dkff_localization/core/types.h"
+
+namespace dkff_localization {
+namespace core {
+
+/// x^T A^+ x for a symmetric positive semidefinite A and x in (numerically near) the range of A, with
+/// rank = the numerical rank of A: a diagonally pivoted Cholesky factorization stops at the first pivot below
+/// rel_tol * the largest pivot (the rest of A is then numerically zero). Returns NaN when A or x are not finite.
+template <typename MatA, typename VecX>
+double psdPseudoInverseQuadratic(const MatA& A_in, const VecX& x_in, double rel_tol, int& rank) {
+  typename MatA::PlainObject A = A_in;
+  typename VecX::PlainObject x = x_in;
+  rank = 0;
+  if (!A.allFinite() || !x.allFinite()) return std::numeric_limits<double>::quiet_NaN();
+  const int n = static_cast<int>(A.rows());
+  double first_pivot = 0.0, q = 0.0;
+  for (int k = 0; k < n; ++k) {
+    int p = k;
+    for (int i = k + 1; i < n; ++i) {
+      if (A(i, i) > A(p, p)) p = i;
+    }
+    if (k == 0) first_pivot = A(p, p);
+    if (!(A(p, p) > rel_tol * first_pivot) || !(first_pivot > 0.0)) break;
+    if (p != k) {  // symmetric permutation of row/column k and p
+      A.row(k).swap(A.row(p));
+      A.col(k).swap(A.col(p));
+      std::swap(x(k), x(p));
+    }
+    const double l_kk = std::sqrt(A(k, k));
+    const double t = x(k) / l_kk;  // forward substitution of L t = x
+    q += t * t;
+    const int m = n - k - 1;
+    if (m > 0) {
+      const auto l = (A.col(k).tail(m) / l_kk).eval();
+      x.tail(m) -= l * t;
+      A.bottomRightCorner(m, m) -= l * l.transpose();
+    }
+    ++rank;
+  }
+  return q;
+}
+
+/// The local-vs-master statistic in information form. With the local filter's increments Y = sum H^T R^-1 H and
+/// y = P_i^-1 (x_i - m), cov(y) = P_i^-1 (M - P_i) P_i^-1 = Y + Y M Y, so
+/// (x_i - m)^T (M - P_i)^+ (x_i - m) = y^T (Y + Y M Y)^+ y, without subtracting the nearly equal M and P_i.
+/// dof = the numerical rank (the number of state directions the measurements observe).
+template <typename MatN, typename VecN>
+double localMasterStatistic(const MatN& Y, const VecN& y, const MatN& M, int& dof) {
+  typename MatN::PlainObject A = Y;
+  A.noalias() += Y * M * Y;
+  A = (0.5 * (A + A.transpose())).eval();
+  return psdPseudoInverseQuadratic(A, y, 1e-10, dof);
+}
+
+class ConsistencyMonitor {
+ public:
+  struct Config {
+    bool fault_exclusion = true;
+    double exclusion_time_s = 2.0;
+    double readmission_time_s = 2.0;
+    double nis_window_s = 5.0;
+  };
+  /// The part of the state that re-filtering restores (the NIS window is rewound separately by time).
+  struct Timers {
+    bool excluded = false;
+    double inconsistent_since_s = 0.0;
+    double consistent_since_s = 0.0;
+    bool inconsistent_running = false;
+    bool consistent_running = false;
+    unsigned long exclusions = 0;
+  };
+
+  explicit ConsistencyMonitor(const Config& config);
+
+  /// Records the verdict of one epoch at t_s (epochs come in time order). consistent = the filter's update
+  /// passed the local-vs-master test. Returns excluded() after the verdict.
+  bool record(double t_s, bool consistent);
+  /// Adds a NIS sample (stacked NIS of an update and its dof) to the window ending at t_s.
+  void addNis(double t_s, double nis, int dof);
+  /// Windowed sum(NIS) / sum(dof); 0 when the window is empty.
+  double nisAverage() const;
+
+  bool excluded() const { return timers_.excluded; }
+  const Timers& timers() const { return timers_; }
+  /// Restores the timers saved before the epoch at t_s and forgets the NIS samples at or after t_s.
+  void rewind(const Timers& timers, double t_s);
+  void clear();
+
+ private:
+  struct NisSample {
+    double t_s;
+    double nis;
+    int dof;
+  };
+  Config config_;
+  Timers timers_;
+  std::deque<NisSample> window_;
+  double nis_sum_ = 0.0;
+  long dof_sum_ = 0;
+};
+
+}  // namespace core
+}  // namespace dkff_localization

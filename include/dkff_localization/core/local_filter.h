@@ -1,0 +1,98 @@
+// One local filter of the DKFF (paper eq 19/20): from the master prior (m, M) fed back at an epoch and its own
+// measurements at that epoch it gates and associates each measurement, computes its information-form
+// posterior P_i^-1 = M^-1 + H^T R^-1 H, x_i = m + P_i H^T R^-1 (z - h(x_lin) + H (x_lin - m)) (linearized at the
+// prior, optionally iterated), monitors its consistency and hands its information increments to the master.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "dkff_localization/core/association.h"
+#include "dkff_localization/core/consistency_monitor.h"
+#include "dkff_localization/core/gating.h"
+#include "dkff_localization/core/local_filter_config.h"
+#include "dkff_localization/core/measurement_model.h"
+#include "dkff_localization/core/motion_model.h"
+
+namespace dkff_localization {
+namespace core {
+
+/// The master prior of one epoch as every local filter sees it (the feedback of Fig. 10).
+template <int N>
+struct FeedbackPrior {
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  using MatrixN = Eigen::Matrix<double, N, N>;
+  double t_s = 0.0;
+  VectorN m;        ///< prior mean
+  MatrixN M;        ///< prior covariance
+  MatrixN M_inv;    ///< M^-1 (from a Cholesky factorization of M)
+  Vector m_dynamic; ///< m as a dynamic vector, for MeasurementModel::evaluate
+};
+
+/// What a local filter hands to the master at an epoch: its information increments. With P_i^-1 = M^-1 + Y and
+/// x_i = m + P_i y, eq 21 becomes P^-1 = M^-1 + sum Y_i, x = m + P sum y_i (MasterFilter::fuse).
+template <int N>
+struct LocalContribution {
+  Eigen::Matrix<double, N, N> Y;  ///< sum H^T R^-1 H at the final linearization point
+  Eigen::Matrix<double, N, 1> y;  ///< sum H^T R^-1 (z - h(x_lin) + H (x_lin - m))
+};
+
+template <int N>
+class LocalFilter {
+ public:
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  using MatrixN = Eigen::Matrix<double, N, N>;
+
+  /// The fusion-time state that re-filtering restores.
+  struct Snapshot {
+    LocalFilterStats stats;
+    ConsistencyMonitor::Timers timers;
+  };
+
+  LocalFilter(const LocalFilterConfig& config, int state_size);
+
+  /// Processes this filter's measurements of the epoch at prior.t_s. Returns true when it contributes `out` to
+  /// the master (some measurement was used and the filter is not excluded). Never throws, never produces NaN.
+  bool update(const FeedbackPrior<N>& prior, const MotionModel& model,
+              const std::vector<const Measurement*>& measurements, LocalContribution<N>& out);
+
+  const LocalFilterConfig& config() const { return config_; }
+  const LocalFilterStats& stats() const { return stats_; }
+  Snapshot snapshot() const { return Snapshot{stats_, monitor_.timers()}; }
+  /// Back to the snapshot taken before the epoch at t_s (re-filtering).
+  void restore(const Snapshot& s, double t_s);
+  /// Forgets the monitor state (the counters are kept).
+  void resetMonitor();
+
+ private:
+  struct Workspace {  // per measurement dimension, so that nothing reallocates in steady state
+    Vector h, r;
+    Matrix H;
+  };
+  struct Accepted {  // a gated measurement with its associated model
+    const Measurement* measurement;
+    const MeasurementModel* model;
+  };
+  Workspace& workspace(int dim);
+  /// Gating and association of one measurement at the prior. Returns the chosen model or nullptr.
+  const MeasurementModel* associate(const FeedbackPrior<N>& prior, const Measurement& m, double& d2_out);
+  /// h, H at x_lin; residual; whitened accumulation into Y, y (with H (x_lin - m)). False if not evaluable.
+  bool accumulate(const Measurement& m, const MeasurementModel& model, const Vector& x_lin,
+                  const VectorN& dx_lin, MatrixN& Y, VectorN& y, double* r_Rinv_r);
+
+  LocalFilterConfig config_;
+  int state_size_;
+  ChiSquareGate gate_;
+  ChiSquareGate consistency_gate_;
+  ConsistencyMonitor monitor_;
+  LocalFilterStats stats_;
+  std::vector<Workspace> workspaces_;
+  std::vector<Accepted> accepted_;
+  std::vector<CandidateScore> scores_;
+  Vector x_lin_;
+};
+
+}  // namespace core
+}  // namespace dkff_localization
