@@ -19,14 +19,16 @@ struct PolylineSegment {
 /// Chooses the polyline segment to build a CameraLine from, at state x:
 /// - with detected endpoints_px = (u0, v0, u1, v1) (not all zero): the segment whose projection (clipped to
 ///   the front of the camera) overlaps the detected segment the most, overlap measured along the detected
-///   segment; ties go to the smaller mean distance from the detected line;
+///   segment over the part of the projection within max_offset_px [px] of the detected line (the prior's
+///   uncertainty; the gate decides later whether the line matches); ties go to the smaller mean distance;
 /// - without endpoints (all zero, or degenerate/non-finite): the segment in view (in front of the camera and,
 ///   when the image size is known, inside the image) nearest the optical centre.
 /// Never a segment entirely behind the camera. nullopt when no segment qualifies.
 std::optional<PolylineSegment> selectPolylineSegment(const std::vector<Vector3>& polyline_map_m,
                                                      const CameraProjection& camera, const Vector& x,
                                                      const StateIndex& idx,
-                                                     const std::array<double, 4>& endpoints_px);
+                                                     const std::array<double, 4>& endpoints_px,
+                                                     double max_offset_px = 100.0);
 
 }  // namespace core
 }  // namespace dkff_localization

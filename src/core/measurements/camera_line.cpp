@@ -1,0 +1,80 @@
+#include "dkff_localization/core/measurements/camera_line.h"
+
+#include <cmath>
+#include <utility>
+
+#include "dkff_localization/core/measurements/vehicle_pose.h"
+
+namespace dkff_localization {
+namespace core {
+namespace {
+
+using Matrix4 = Eigen::Matrix4d;
+
+// l from its skew-symmetric matrix [l]x = [[0, -l3, l2], [l3, 0, -l1], [-l2, l1, 0]].
+Vector3 unskew(const Matrix3& M) { return Vector3(M(2, 1), M(0, 2), M(1, 0)); }
+
+}  // namespace
+
+CameraLine::CameraLine(std::shared_ptr<const CameraProjection> cam, const Vector3& a_map_m,
+                       const Vector3& b_map_m)
+    : cam_(std::move(cam)), a_map_m_(a_map_m), b_map_m_(b_map_m) {}
+
+bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const {
+  if (!cam_ || !cam_->valid() || !a_map_m_.allFinite() || !b_map_m_.allFinite() || !isUsableState(x, idx)) {
+    return false;
+  }
+  const ProjectionMatrix pm = cam_->projection(x, idx);
+  Vector3 a = a_map_m_, b = b_map_m_;
+  // Clipping moves an endpoint along the same 3D line, which scales L by a positive factor: the Hesse form
+  // and hence the Jacobian are unchanged by it, so the clip point needs no derivative.
+  if (!cam_->clipToFront(pm, a, b)) return false;
+
+  const Eigen::Vector4d A = a.homogeneous(), B = b.homogeneous();
+  const Matrix4 L = A * B.transpose() - B * A.transpose();  // Pluecker matrix, eq 16
+  const Eigen::Matrix<double, 4, 3> LPt = L * pm.P.transpose();
+  Vector3 l = unskew(pm.P * LPt);  // [l]x = P L P^T, eq 17
+
+  // A line through the optical centre projects to a point: l vanishes relative to the endpoint images.
+  const double scale = (pm.P * A).norm() * (pm.P * B).norm();
+  const double n = std::hypot(l(0), l(1));
+  if (!(n > 1e-12 * scale)) return false;
+
+  // Hesse normal form about the principal point (eq 18): l1 (u - cx) + l2 (v - cy) + m = 0.
+  const PinholeIntrinsics& k = cam_->intrinsics();
+  double m = l(2) + l(0) * k.cx + l(1) * k.cy;
+  const double sign = (-m >= 0.0) ? 1.0 : -1.0;  // choose the representation with rho >= 0
+  l *= sign;
+  m *= sign;
+  h.resize(2);
+  h(0) = -m / n;
+  h(1) = std::atan2(l(1), l(0));
+
+  H.setZero(2, idx.size);
+  const double n2 = n * n;
+  for (int j = 0; j < pm.count; ++j) {
+    // d[l]x = dP L P^T + P L dP^T = S - S^T with S = dP L P^T, since L is antisymmetric.
+    const Matrix3 S = pm.dP[j] * LPt;
+    const Vector3 dl = sign * unskew(S - S.transpose());
+    const double dm = dl(2) + dl(0) * k.cx + dl(1) * k.cy;
+    const double dn = (l(0) * dl(0) + l(1) * dl(1)) / n;
+    H(0, pm.column[j]) = (-dm * n + m * dn) / n2;
+    H(1, pm.column[j]) = (l(0) * dl(1) - l(1) * dl(0)) / n2;
+  }
+  return h.allFinite() && H.allFinite();
+}
+
+Vector CameraLine::residual(const Vector& z, const Vector& h) const {
+  Vector r(2);
+  const double dgamma = wrapAngle(z(1) - h(1));
+  if (std::abs(dgamma) <= 0.5 * M_PI) {
+    r << z(0) - h(0), dgamma;
+  } else {
+    // h is the same line as (-rho, gamma + pi), whose gamma is the closer one.
+    r << z(0) + h(0), wrapAngle(z(1) - h(1) - M_PI);
+  }
+  return r;
+}
+
+}  // namespace core
+}  // namespace dkff_localization

@@ -1,0 +1,157 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "camera_fixture.h"
+#include "dkff_localization/core/measurements/camera_line.h"
+#include "jacobian_check.h"
+
+using namespace dkff_localization::core;
+using namespace dkff_test;
+
+namespace {
+
+// Signed distance [px] of pixel uv from the Hesse line h = (rho, gamma) about the principal point (eq 18).
+double hesseDistance(const Vector& h, const Vector2& uv) {
+  return (uv(0) - 640.0) * std::cos(h(1)) + (uv(1) - 360.0) * std::sin(h(1)) - h(0);
+}
+
+Vector2 pixelOf(const CameraProjection& cam, const Vector& x, const StateIndex& idx, const Vector3& X) {
+  Vector2 uv;
+  EXPECT_TRUE(cam.projectPoint(cam.projection(x, idx), X, uv));
+  return uv;
+}
+
+}  // namespace
+
+TEST(CameraLine, StopLineTenMetresAheadIsHorizontal) {
+  const StateIndex idx = StateIndex::filter3d();
+  const auto cam = testCamera();
+  const Vector x = Vector::Zero(idx.size);
+  // On the ground (1.4 m below the level camera), 10 m ahead of it, across the lane.
+  const CameraLine line(cam, Vector3(11.5, 2.0, 0.0), Vector3(11.5, -2.0, 0.0));
+  Vector h;
+  Matrix H;
+  ASSERT_TRUE(line.evaluate(x, idx, h, H));
+  EXPECT_NEAR(h(0), 1010.0 * 1.4 / 10.0, 1e-9);
+  EXPECT_NEAR(h(1), M_PI / 2, 1e-12);
+}
+
+TEST(CameraLine, ImageLinePassesThroughTheEndpointProjections) {
+  std::mt19937 rng(16);
+  for (const StateIndex& idx : {StateIndex::filter3d(), StateIndex::filter2d()}) {
+    for (int trial = 0; trial < 50; ++trial) {
+      const auto cam = testCamera(0.1);
+      const Vector x = randomState(idx, rng);
+      const Vector3 a = randomPointInView(*cam, x, idx, rng), b = randomPointInView(*cam, x, idx, rng);
+      const CameraLine line(cam, a, b);
+      Vector h;
+      Matrix H;
+      ASSERT_TRUE(line.evaluate(x, idx, h, H));
+      EXPECT_GE(h(0), 0.0);
+      EXPECT_GT(h(1), -M_PI);
+      EXPECT_LE(h(1), M_PI);
+      EXPECT_NEAR(hesseDistance(h, pixelOf(*cam, x, idx, a)), 0.0, 1e-9);
+      EXPECT_NEAR(hesseDistance(h, pixelOf(*cam, x, idx, b)), 0.0, 1e-9);
+      EXPECT_NEAR(hesseDistance(h, pixelOf(*cam, x, idx, 0.3 * a + 0.7 * b)), 0.0, 1e-9);
+    }
+  }
+}
+
+TEST(CameraLine, SwappingTheEndpointsChangesNothing) {
+  std::mt19937 rng(17);
+  const StateIndex idx = StateIndex::filter3d();
+  const auto cam = testCamera();
+  const Vector x = randomState(idx, rng);
+  const Vector3 a = randomPointInView(*cam, x, idx, rng), b = randomPointInView(*cam, x, idx, rng);
+  Vector h_ab, h_ba;
+  Matrix H_ab, H_ba;
+  ASSERT_TRUE(CameraLine(cam, a, b).evaluate(x, idx, h_ab, H_ab));
+  ASSERT_TRUE(CameraLine(cam, b, a).evaluate(x, idx, h_ba, H_ba));
+  EXPECT_TRUE(h_ab.isApprox(h_ba, 1e-12));
+  EXPECT_TRUE(H_ab.isApprox(H_ba, 1e-9));
+}
+
+TEST(CameraLine, ResidualResolvesTheSignAmbiguity) {
+  const CameraLine line(testCamera(), Vector3(10, 1, 0), Vector3(20, 1, 0));
+  const Vector2 h(120.0, 0.4);
+  // The same line written as (-rho, gamma + pi) is no innovation at all.
+  EXPECT_NEAR(line.residual(Vector2(-120.0, 0.4 + M_PI), h).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(line.residual(Vector2(-120.0, 0.4 - M_PI), h).norm(), 0.0, 1e-12);
+  // Near rho = 0 the measured line may come with the opposite gamma: the residual stays small.
+  const Vector r = line.residual(Vector2(0.5, -M_PI + 0.41), Vector2(0.3, 0.4));
+  EXPECT_NEAR(r(0), 0.8, 1e-12);
+  EXPECT_NEAR(r(1), 0.01, 1e-12);
+}
+
+TEST(CameraLine, GammaDifferenceWrapsNearPi) {
+  const CameraLine line(testCamera(), Vector3(10, 1, 0), Vector3(20, 1, 0));
+  const Vector r = line.residual(Vector2(50.0, M_PI - 0.01), Vector2(52.0, -M_PI + 0.01));
+  EXPECT_NEAR(r(0), -2.0, 1e-12);
+  EXPECT_NEAR(r(1), -0.02, 1e-12);
+}
+
+TEST(CameraLine, JacobianMatchesFiniteDifferencesInBothLayouts) {
+  std::mt19937 rng(18);
+  for (const StateIndex& idx : {StateIndex::filter3d(), StateIndex::filter2d()}) {
+    for (int trial = 0; trial < 100; ++trial) {
+      const auto cam = testCamera(std::uniform_real_distribution<double>(-0.2, 0.2)(rng));
+      const Vector x = randomState(idx, rng);
+      const CameraLine line(cam, randomPointInView(*cam, x, idx, rng), randomPointInView(*cam, x, idx, rng));
+      EXPECT_TRUE(jacobianMatchesFiniteDifferences(line, x, idx, 1e-5));
+    }
+  }
+}
+
+TEST(CameraLine, SegmentBehindTheCameraIsInvalid) {
+  const StateIndex idx = StateIndex::filter3d();
+  const auto cam = testCamera();
+  const Vector x = Vector::Zero(idx.size);
+  const CameraLine line(cam, mapPointFromOptical(*cam, x, idx, Vector3(-2, 1.4, -3)),
+                        mapPointFromOptical(*cam, x, idx, Vector3(2, 1.4, -20)));
+  Vector h;
+  Matrix H;
+  EXPECT_FALSE(line.evaluate(x, idx, h, H));
+}
+
+TEST(CameraLine, SegmentCrossingTheCameraPlaneIsClippedToItsVisiblePart) {
+  std::mt19937 rng(19);
+  const StateIndex idx = StateIndex::filter3d();
+  const auto cam = testCamera();
+  const Vector x = randomState(idx, rng);
+  const Vector3 behind = mapPointFromOptical(*cam, x, idx, Vector3(-3, 1.4, -5));
+  const Vector3 front = mapPointFromOptical(*cam, x, idx, Vector3(2, 1.4, 20));
+  const Vector3 visible = behind + 0.6 * (front - behind);  // depth 10 m
+  Vector h, h_visible;
+  Matrix H, H_visible;
+  ASSERT_TRUE(CameraLine(cam, behind, front).evaluate(x, idx, h, H));
+  ASSERT_TRUE(CameraLine(cam, visible, front).evaluate(x, idx, h_visible, H_visible));
+  EXPECT_TRUE(h.isApprox(h_visible, 1e-9));
+  EXPECT_TRUE(H.isApprox(H_visible, 1e-7));
+  EXPECT_NEAR(hesseDistance(h, pixelOf(*cam, x, idx, front)), 0.0, 1e-9);
+  EXPECT_NEAR(hesseDistance(h, pixelOf(*cam, x, idx, visible)), 0.0, 1e-9);
+  EXPECT_TRUE(jacobianMatchesFiniteDifferences(CameraLine(cam, behind, front), x, idx, 1e-5));
+}
+
+TEST(CameraLine, LineThroughTheOpticalCentreIsInvalid) {
+  const StateIndex idx = StateIndex::filter2d();
+  const auto cam = testCamera();
+  const Vector x = Vector::Zero(idx.size);
+  const CameraLine line(cam, mapPointFromOptical(*cam, x, idx, Vector3(1, 0.5, 5)),
+                        mapPointFromOptical(*cam, x, idx, Vector3(3, 1.5, 15)));
+  Vector h;
+  Matrix H;
+  EXPECT_FALSE(line.evaluate(x, idx, h, H));
+}
+
+TEST(CameraLine, BadInputIsRejected) {
+  const StateIndex idx = StateIndex::filter3d();
+  Vector h;
+  Matrix H;
+  EXPECT_FALSE(CameraLine(nullptr, Vector3(10, 1, 0), Vector3(20, 1, 0)).evaluate(Vector::Zero(13), idx, h, H));
+  EXPECT_FALSE(CameraLine(testCamera(), Vector3(10, 1, 0), Vector3(20, std::nan(""), 0))
+                   .evaluate(Vector::Zero(13), idx, h, H));
+  // Both endpoints equal: no line at all.
+  EXPECT_FALSE(CameraLine(testCamera(), Vector3(10, 1, 0), Vector3(10, 1, 0)).evaluate(Vector::Zero(13), idx, h, H));
+}
