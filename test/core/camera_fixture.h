@@ -18,7 +18,9 @@ using dkff_localization::core::Vector;
 using dkff_localization::core::Vector3;
 using dkff_localization::core::VehiclePose;
 
-inline PinholeIntrinsics testIntrinsics() { return PinholeIntrinsics{1000.0, 1010.0, 640.0, 360.0, 1280, 720}; }
+inline PinholeIntrinsics testIntrinsics() {
+  return PinholeIntrinsics{1000.0, 1010.0, 640.0, 360.0, 1280, 720};
+}
 
 /// base_link -> camera_optical of a camera 1.5 m ahead of the rear axle, 1.4 m high, looking forward
 /// (optical z = base x, optical x = -base y, optical y = -base z), tilted by tilt_rad about optical x.

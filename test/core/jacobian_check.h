@@ -20,7 +20,9 @@ using dkff_localization::core::Vector;
 
 /// A state with every entry in a range a vehicle on a road can have.
 inline Vector randomState(const StateIndex& idx, std::mt19937& rng) {
-  const auto uniform = [&rng](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+  const auto uniform = [&rng](double lo, double hi) {
+    return std::uniform_real_distribution<double>(lo, hi)(rng);
+  };
   Vector x = Vector::Zero(idx.size);
   const auto set = [&x](int i, double value) {
     if (StateIndex::has(i)) x(i) = value;
@@ -62,8 +64,9 @@ inline ::testing::AssertionResult matricesClose(const Matrix& analytic, const Ma
 
 /// The model's H at x agrees with central finite differences of h (differenced with model.residual, so angle
 /// wrap and line sign conventions are respected).
-inline ::testing::AssertionResult jacobianMatchesFiniteDifferences(const MeasurementModel& model, const Vector& x,
-                                                                   const StateIndex& idx, double tol = 1e-6) {
+inline ::testing::AssertionResult jacobianMatchesFiniteDifferences(const MeasurementModel& model,
+                                                                   const Vector& x, const StateIndex& idx,
+                                                                   double tol = 1e-6) {
   Vector h;
   Matrix H;
   if (!model.evaluate(x, idx, h, H)) return ::testing::AssertionFailure() << "evaluate() false at x";

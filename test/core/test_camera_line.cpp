@@ -149,9 +149,11 @@ TEST(CameraLine, BadInputIsRejected) {
   const StateIndex idx = StateIndex::filter3d();
   Vector h;
   Matrix H;
-  EXPECT_FALSE(CameraLine(nullptr, Vector3(10, 1, 0), Vector3(20, 1, 0)).evaluate(Vector::Zero(13), idx, h, H));
+  EXPECT_FALSE(
+      CameraLine(nullptr, Vector3(10, 1, 0), Vector3(20, 1, 0)).evaluate(Vector::Zero(13), idx, h, H));
   EXPECT_FALSE(CameraLine(testCamera(), Vector3(10, 1, 0), Vector3(20, std::nan(""), 0))
                    .evaluate(Vector::Zero(13), idx, h, H));
   // Both endpoints equal: no line at all.
-  EXPECT_FALSE(CameraLine(testCamera(), Vector3(10, 1, 0), Vector3(10, 1, 0)).evaluate(Vector::Zero(13), idx, h, H));
+  EXPECT_FALSE(
+      CameraLine(testCamera(), Vector3(10, 1, 0), Vector3(10, 1, 0)).evaluate(Vector::Zero(13), idx, h, H));
 }

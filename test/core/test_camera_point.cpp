@@ -43,8 +43,10 @@ TEST(CameraPoint, BehindTheCameraIsInvalid) {
   const Vector x = Vector::Zero(idx.size);
   Vector h;
   Matrix H;
-  EXPECT_FALSE(CameraPoint(cam, mapPointFromOptical(*cam, x, idx, Vector3(0, 0, -20))).evaluate(x, idx, h, H));
-  EXPECT_FALSE(CameraPoint(cam, mapPointFromOptical(*cam, x, idx, Vector3(0.2, 0, 1e-3))).evaluate(x, idx, h, H));
+  EXPECT_FALSE(
+      CameraPoint(cam, mapPointFromOptical(*cam, x, idx, Vector3(0, 0, -20))).evaluate(x, idx, h, H));
+  EXPECT_FALSE(
+      CameraPoint(cam, mapPointFromOptical(*cam, x, idx, Vector3(0.2, 0, 1e-3))).evaluate(x, idx, h, H));
 }
 
 TEST(CameraPoint, MissingCameraOrBadInputIsRejected) {

@@ -117,3 +117,22 @@ TEST(CameraProjection, BadIntrinsicsAreInvalid) {
   EXPECT_FALSE(CameraProjection(PinholeIntrinsics{1000, 1000, std::nan(""), 360}, forwardCamera()).valid());
   EXPECT_FALSE(CameraProjection(testIntrinsics(), forwardCamera(), 0.0).valid());
 }
+
+TEST(CameraProjection, CachedProjectionFollowsCameraLayoutAndState) {
+  std::mt19937 rng(20);
+  const StateIndex s3 = StateIndex::filter3d(), s2 = StateIndex::filter2d();
+  const auto cam_a = testCamera(0.0), cam_b = testCamera(0.2);
+  Vector x = randomState(s3, rng);
+  EXPECT_TRUE(cam_a->cachedProjection(x, s3).P.isApprox(cam_a->projection(x, s3).P));
+  EXPECT_TRUE(cam_b->cachedProjection(x, s3).P.isApprox(cam_b->projection(x, s3).P));
+  x(s3.yaw) += 0.1;
+  EXPECT_TRUE(cam_b->cachedProjection(x, s3).P.isApprox(cam_b->projection(x, s3).P));
+  const Vector x2 = x.head(7);
+  EXPECT_TRUE(cam_b->cachedProjection(x2, s2).P.isApprox(cam_b->projection(x2, s2).P));
+  EXPECT_EQ(cam_b->cachedProjection(x2, s2).state_size, 7);
+  // A camera built later at the same address must not see its predecessor's entry.
+  for (int i = 0; i < 3; ++i) {
+    const CameraProjection tilted(testIntrinsics(), forwardCamera(0.1 * i));
+    EXPECT_TRUE(tilted.cachedProjection(x, s3).P.isApprox(tilted.projection(x, s3).P));
+  }
+}

@@ -20,8 +20,9 @@ TEST(VehiclePose, RotationIsYawThenRosPitchOfMinusAlpha) {
   Vector x = Vector::Zero(idx.size);
   x(idx.yaw) = 0.7, x(idx.alpha) = 0.1;
   const VehiclePose pose = VehiclePose::fromState(x, idx);
-  const Matrix3 expected = (Eigen::AngleAxisd(0.7, Vector3::UnitZ()) * Eigen::AngleAxisd(-0.1, Vector3::UnitY()))
-                               .toRotationMatrix();
+  const Matrix3 expected =
+      (Eigen::AngleAxisd(0.7, Vector3::UnitZ()) * Eigen::AngleAxisd(-0.1, Vector3::UnitY()))
+          .toRotationMatrix();
   EXPECT_TRUE(pose.R.isApprox(expected, 1e-12));
   // Nose up: the forward axis points upwards in the map.
   EXPECT_NEAR((pose.R * Vector3::UnitX()).z(), std::sin(0.1), 1e-12);
@@ -35,7 +36,7 @@ TEST(VehiclePose, Filter2dIsLevelAtZeroHeight) {
   EXPECT_TRUE(pose.toMap(Vector3(1, 0, 2)).isApprox(Vector3(3, -3, 2), 1e-12));
   EXPECT_TRUE(pose.dR_dalpha.isZero());
   EXPECT_TRUE(pose.mapTBase().isApprox(Eigen::Translation3d(3, -4, 0) *
-                                           Eigen::AngleAxisd(M_PI / 2, Vector3::UnitZ())));
+                                       Eigen::AngleAxisd(M_PI / 2, Vector3::UnitZ())));
 }
 
 TEST(VehiclePose, ToBaseInvertsToMap) {
@@ -56,8 +57,12 @@ TEST(VehiclePose, JacobiansMatchFiniteDifferencesInBothLayouts) {
       Matrix J_map = Matrix::Zero(3, idx.size), J_base = Matrix::Zero(3, idx.size);
       pose.toMapJacobian(q, J_map);
       pose.toBaseJacobian(X, J_base);
-      const auto to_map = [&](const Vector& xs) -> Vector { return VehiclePose::fromState(xs, idx).toMap(q); };
-      const auto to_base = [&](const Vector& xs) -> Vector { return VehiclePose::fromState(xs, idx).toBase(X); };
+      const auto to_map = [&](const Vector& xs) -> Vector {
+        return VehiclePose::fromState(xs, idx).toMap(q);
+      };
+      const auto to_base = [&](const Vector& xs) -> Vector {
+        return VehiclePose::fromState(xs, idx).toBase(X);
+      };
       EXPECT_TRUE(matricesClose(J_map, numericJacobian(to_map, x, kPlainDiff), 1e-6));
       EXPECT_TRUE(matricesClose(J_base, numericJacobian(to_base, x, kPlainDiff), 1e-6));
     }

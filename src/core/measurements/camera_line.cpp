@@ -24,7 +24,7 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
   if (!cam_ || !cam_->valid() || !a_map_m_.allFinite() || !b_map_m_.allFinite() || !isUsableState(x, idx)) {
     return false;
   }
-  const ProjectionMatrix pm = cam_->projection(x, idx);
+  const ProjectionMatrix& pm = cam_->cachedProjection(x, idx);
   Vector3 a = a_map_m_, b = b_map_m_;
   // Clipping moves an endpoint along the same 3D line, which scales L by a positive factor: the Hesse form
   // and hence the Jacobian are unchanged by it, so the clip point needs no derivative.

@@ -12,7 +12,7 @@ CameraPoint::CameraPoint(std::shared_ptr<const CameraProjection> cam, const Vect
 
 bool CameraPoint::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const {
   if (!cam_ || !cam_->valid() || !landmark_map_m_.allFinite() || !isUsableState(x, idx)) return false;
-  const ProjectionMatrix pm = cam_->projection(x, idx);
+  const ProjectionMatrix& pm = cam_->cachedProjection(x, idx);
   Vector2 uv_px;
   if (!cam_->projectPoint(pm, landmark_map_m_, uv_px, &H)) return false;
   h = uv_px;

@@ -1,11 +1,31 @@
 #include "dkff_localization/core/measurements/camera_projection.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 
 #include "dkff_localization/core/measurements/vehicle_pose.h"
 
 namespace dkff_localization {
 namespace core {
+namespace {
+
+std::atomic<std::uint64_t> next_camera_id{1};
+
+bool sameLayout(const StateIndex& a, const StateIndex& b) {
+  return a.size == b.size && a.x == b.x && a.y == b.y && a.z == b.z && a.vx == b.vx && a.vy == b.vy &&
+         a.vz == b.vz && a.yaw == b.yaw && a.yaw_rate == b.yaw_rate && a.alpha == b.alpha &&
+         a.alpha_rate == b.alpha_rate && a.phi == b.phi && a.c0 == b.c0 && a.c1 == b.c1;
+}
+
+struct ProjectionCache {
+  std::uint64_t camera_id = 0;  // 0: empty
+  StateIndex idx;
+  std::array<double, kMaxStateSize> x{};
+  ProjectionMatrix pm;
+};
+
+}  // namespace
 
 CameraProjection::CameraProjection(const PinholeIntrinsics& k, const Isometry3& base_T_camera_optical,
                                    double min_depth_m)
@@ -13,6 +33,7 @@ CameraProjection::CameraProjection(const PinholeIntrinsics& k, const Isometry3& 
   K_ << k.fx, 0.0, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0;
   valid_ = K_.allFinite() && k.fx > 0.0 && k.fy > 0.0 && base_T_camera_optical.matrix().allFinite() &&
            std::isfinite(min_depth_m) && min_depth_m > 0.0 && k.width >= 0 && k.height >= 0;
+  id_ = next_camera_id.fetch_add(1, std::memory_order_relaxed);
 }
 
 ProjectionMatrix CameraProjection::projection(const Vector& x, const StateIndex& idx) const {
@@ -51,6 +72,20 @@ ProjectionMatrix CameraProjection::projection(const Vector& x, const StateIndex&
   add_rotation(pose.col_yaw, pose.dR_dyaw);
   add_rotation(pose.col_alpha, pose.dR_dalpha);
   return pm;
+}
+
+const ProjectionMatrix& CameraProjection::cachedProjection(const Vector& x, const StateIndex& idx) const {
+  thread_local ProjectionCache cache;
+  const bool keyable = x.size() <= kMaxStateSize;
+  if (keyable && cache.camera_id == id_ && sameLayout(cache.idx, idx) &&
+      std::equal(x.data(), x.data() + x.size(), cache.x.begin())) {
+    return cache.pm;
+  }
+  cache.pm = projection(x, idx);
+  cache.camera_id = keyable ? id_ : 0;
+  cache.idx = idx;
+  if (keyable) std::copy(x.data(), x.data() + x.size(), cache.x.begin());
+  return cache.pm;
 }
 
 double CameraProjection::depth(const ProjectionMatrix& pm, const Vector3& X_map_m) {

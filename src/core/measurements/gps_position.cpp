@@ -17,7 +17,7 @@ bool GpsPosition::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Ma
   // Eq 9 with the lever arm: the antenna sits at R * lever from base_link, so yaw and alpha enter h.
   const VehiclePose pose = VehiclePose::fromState(x, idx);
   const Vector3 antenna_map_m = pose.toMap(antenna_in_base_m_);
-  Eigen::Matrix<double, 3, Eigen::Dynamic> J = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, idx.size);
+  PointJacobian J = PointJacobian::Zero(3, idx.size);
   pose.toMapJacobian(antenna_in_base_m_, J);
   const int n = dimension();
   h = antenna_map_m.head(n);

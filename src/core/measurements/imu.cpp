@@ -29,7 +29,8 @@ bool Imu::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H)
   h.resize(dimension_);
   H.setZero(dimension_, idx.size);
   int row = 0;
-  // Body rates of R = Rz(yaw) Ry(-alpha): omega_base = (yaw_rate sin(alpha), -alpha_rate, yaw_rate cos(alpha)).
+  // Body rates of R = Rz(yaw) Ry(-alpha): omega_base = (yaw_rate sin(alpha), -alpha_rate, yaw_rate
+  // cos(alpha)).
   if (use_yaw_rate_) {
     h(row) = x(idx.yaw_rate) * ca;
     H(row, idx.yaw_rate) = ca;

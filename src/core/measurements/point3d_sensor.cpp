@@ -17,7 +17,7 @@ bool Point3dSensor::evaluate(const Vector& x, const StateIndex& idx, Vector& h, 
   const VehiclePose pose = VehiclePose::fromState(x, idx);
   const Vector3 q_base_m = pose.toBase(landmark_map_m_);
   h = R_sensor_base_ * (q_base_m - t_base_sensor_m_);
-  Eigen::Matrix<double, 3, Eigen::Dynamic> J = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, idx.size);
+  PointJacobian J = PointJacobian::Zero(3, idx.size);
   pose.toBaseJacobian(landmark_map_m_, J);  // eq 13 is this Jacobian for an identity extrinsic
   H = R_sensor_base_ * J;
   return true;

@@ -24,9 +24,9 @@ bool keepNonNegative(double ga, double gb, double& t0, double& t1) {
   return t0 < t1;
 }
 
-// Clips the parameter range [t0, t1] of a + t (b - a) to the viewing frustum: depth >= min depth and, when the
-// image size is known, 0 <= u <= width and 0 <= v <= height. Every bound is affine in the homogeneous pixel
-// (u w, v w, w) = P [X; 1], hence affine in t, so this is one Liang-Barsky pass.
+// Clips the parameter range [t0, t1] of a + t (b - a) to the viewing frustum: depth >= min depth and, when
+// the image size is known, 0 <= u <= width and 0 <= v <= height. Every bound is affine in the homogeneous
+// pixel (u w, v w, w) = P [X; 1], hence affine in t, so this is one Liang-Barsky pass.
 bool clipToFrustum(const ProjectionMatrix& pm, const CameraProjection& camera, const Vector3& a,
                    const Vector3& b, double& t0, double& t1) {
   const Vector3 ha = pm.P * a.homogeneous(), hb = pm.P * b.homogeneous();
@@ -82,7 +82,8 @@ std::optional<PolylineSegment> underDetection(const std::vector<Vector3>& polyli
     const double oa = det.normal.dot(pa - det.start), ob = det.normal.dot(pb - det.start);
     double t0 = 0.0, t1 = 1.0;
     if (!keepNonNegative(max_offset_px - oa, max_offset_px - ob, t0, t1) ||
-        !keepNonNegative(max_offset_px + oa, max_offset_px + ob, t0, t1) || !keepNonNegative(sa, sb, t0, t1) ||
+        !keepNonNegative(max_offset_px + oa, max_offset_px + ob, t0, t1) ||
+        !keepNonNegative(sa, sb, t0, t1) ||
         !keepNonNegative(det.length_px - sa, det.length_px - sb, t0, t1)) {
       continue;
     }
@@ -131,9 +132,10 @@ std::optional<PolylineSegment> selectPolylineSegment(const std::vector<Vector3>&
   if (!camera.valid() || !isUsableState(x, idx) || polyline_map_m.size() < 2 || !(max_offset_px > 0.0)) {
     return std::nullopt;
   }
-  const ProjectionMatrix pm = camera.projection(x, idx);
+  const ProjectionMatrix& pm = camera.cachedProjection(x, idx);
   DetectedSegment det;
-  if (detectedSegment(endpoints_px, det)) return underDetection(polyline_map_m, camera, pm, det, max_offset_px);
+  if (detectedSegment(endpoints_px, det))
+    return underDetection(polyline_map_m, camera, pm, det, max_offset_px);
   return nearestInView(polyline_map_m, camera, pm);
 }
 

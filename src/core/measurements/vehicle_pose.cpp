@@ -7,20 +7,18 @@ namespace core {
 
 VehiclePose VehiclePose::fromState(const Vector& x, const StateIndex& idx) {
   VehiclePose pose;
-  pose.col_x = idx.x, pose.col_y = idx.y, pose.col_z = idx.z, pose.col_yaw = idx.yaw, pose.col_alpha = idx.alpha;
+  pose.col_x = idx.x, pose.col_y = idx.y, pose.col_z = idx.z, pose.col_yaw = idx.yaw,
+  pose.col_alpha = idx.alpha;
   pose.p = Vector3(x(idx.x), x(idx.y), StateIndex::has(idx.z) ? x(idx.z) : 0.0);
   const double yaw = x(idx.yaw);
   const double alpha = StateIndex::has(idx.alpha) ? x(idx.alpha) : 0.0;
-  const double cy = std::cos(yaw), sy = std::sin(yaw), ca = std::cos(alpha), sa = std::sin(alpha);
-  Matrix3 Rz, dRz, Ry, dRy;
-  Rz << cy, -sy, 0, sy, cy, 0, 0, 0, 1;
-  dRz << -sy, -cy, 0, cy, -sy, 0, 0, 0, 0;
-  // Ry(-alpha): the climb angle is a rotation about base y with the opposite sign of ROS pitch.
-  Ry << ca, 0, -sa, 0, 1, 0, sa, 0, ca;
-  dRy << -sa, 0, -ca, 0, 0, 0, ca, 0, -sa;
-  pose.R = Rz * Ry;
-  pose.dR_dyaw = dRz * Ry;
-  if (StateIndex::has(idx.alpha)) pose.dR_dalpha = Rz * dRy;
+  const double c = std::cos(yaw), s = std::sin(yaw), ca = std::cos(alpha), sa = std::sin(alpha);
+  // R = Rz(yaw) Ry(-alpha) written out (the climb angle is a rotation about base y with the opposite sign
+  // of ROS pitch), with its two partial derivatives.
+  pose.R << c * ca, -s, -c * sa, s * ca, c, -s * sa, sa, 0.0, ca;
+  pose.dR_dyaw << -s * ca, -c, s * sa, c * ca, -s, -c * sa, 0.0, 0.0, 0.0;
+  if (StateIndex::has(idx.alpha))
+    pose.dR_dalpha << -c * sa, 0.0, -c * ca, -s * sa, 0.0, -s * ca, ca, 0.0, -sa;
   return pose;
 }
 
@@ -50,7 +48,7 @@ void VehiclePose::toBaseJacobian(const Vector3& X_map_m, Eigen::Ref<Matrix> J) c
 }
 
 bool isUsableState(const Vector& x, const StateIndex& idx) {
-  return idx.size > 0 && x.size() == idx.size && x.allFinite();
+  return idx.size > 0 && idx.size <= kMaxStateSize && x.size() == idx.size && x.allFinite();
 }
 
 }  // namespace core

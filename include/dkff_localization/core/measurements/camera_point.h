@@ -9,7 +9,8 @@
 namespace dkff_localization {
 namespace core {
 
-/// evaluate() returns false when the landmark is not in front of the camera (depth <= the camera's min depth).
+/// evaluate() returns false when the landmark is not in front of the camera (depth <= the camera's min
+/// depth).
 class CameraPoint : public MeasurementModel {
  public:
   CameraPoint(std::shared_ptr<const CameraProjection> cam, const Vector3& landmark_map_m);

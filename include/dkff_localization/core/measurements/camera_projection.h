@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 
 #include "dkff_localization/core/types.h"
 
@@ -25,10 +26,10 @@ struct ProjectionMatrix {
   static constexpr int kMaxPoseStates = 5;
   Matrix34 P = Matrix34::Zero();
   int state_size = 0;
-  int count = 0;                                   ///< number of valid entries in column/dP
-  std::array<int, kMaxPoseStates> column{};        ///< state column of dP[k]
-  std::array<Matrix34, kMaxPoseStates> dP{};       ///< dP/dx_column[k]
-  Vector3 camera_center_map_m = Vector3::Zero();   ///< optical centre in the map frame
+  int count = 0;                                  ///< number of valid entries in column/dP
+  std::array<int, kMaxPoseStates> column{};       ///< state column of dP[k]
+  std::array<Matrix34, kMaxPoseStates> dP{};      ///< dP/dx_column[k]
+  Vector3 camera_center_map_m = Vector3::Zero();  ///< optical centre in the map frame
 };
 
 class CameraProjection {
@@ -45,6 +46,11 @@ class CameraProjection {
 
   /// P(x) and its derivatives. x must be a usable state of layout idx (see isUsableState).
   ProjectionMatrix projection(const Vector& x, const StateIndex& idx) const;
+
+  /// The same as projection(), memoized per thread for the last (camera, layout, state): all camera points
+  /// and lines of one local-filter update are evaluated at one state and then share a single P(x). The
+  /// reference stays valid until this thread's next call.
+  const ProjectionMatrix& cachedProjection(const Vector& x, const StateIndex& idx) const;
 
   /// Depth [m] of a map point: the optical z coordinate, equal to the third row of P [X; 1].
   static double depth(const ProjectionMatrix& pm, const Vector3& X_map_m);
@@ -64,6 +70,7 @@ class CameraProjection {
   Eigen::Matrix3d K_;
   double min_depth_m_;
   bool valid_;
+  std::uint64_t id_;  ///< identifies these parameters in the projection cache (copies share it)
 };
 
 }  // namespace core

@@ -1,5 +1,5 @@
-// A map landmark measured as a 3D point by a 3D sensor (lidar, radar, stereo): paper eq 12-13 generalized with
-// the sensor extrinsics.
+// A map landmark measured as a 3D point by a 3D sensor (lidar, radar, stereo): paper eq 12-13 generalized
+// with the sensor extrinsics.
 #pragma once
 
 #include "dkff_localization/core/measurement_model.h"

@@ -11,11 +11,11 @@ namespace core {
 /// T_map_base with R = Rz(yaw) Ry(-alpha) (alpha = climb angle, nose up positive) and p = (x, y, z).
 /// In the Filter2D layout z and alpha are 0 and have no state column.
 struct VehiclePose {
-  Matrix3 R = Matrix3::Identity();             ///< R_map_base
-  Vector3 p = Vector3::Zero();                 ///< [m] base_link origin in the map frame
-  Matrix3 dR_dyaw = Matrix3::Zero();           ///< dR/dyaw [1/rad]
-  Matrix3 dR_dalpha = Matrix3::Zero();         ///< dR/dalpha [1/rad]; zero when the layout lacks alpha
-  int col_x = -1, col_y = -1, col_z = -1;      ///< state columns of the pose states; -1 where absent
+  Matrix3 R = Matrix3::Identity();         ///< R_map_base
+  Vector3 p = Vector3::Zero();             ///< [m] base_link origin in the map frame
+  Matrix3 dR_dyaw = Matrix3::Zero();       ///< dR/dyaw [1/rad]
+  Matrix3 dR_dalpha = Matrix3::Zero();     ///< dR/dalpha [1/rad]; zero when the layout lacks alpha
+  int col_x = -1, col_y = -1, col_z = -1;  ///< state columns of the pose states; -1 where absent
   int col_yaw = -1, col_alpha = -1;
 
   /// Pose of state x in layout idx. x must have idx.size entries (checked by the callers).
@@ -33,6 +33,11 @@ struct VehiclePose {
   /// Writes d(toBase(X))/dx into the pose-state columns of J (3 x state size); other columns are untouched.
   void toBaseJacobian(const Vector3& X_map_m, Eigen::Ref<Matrix> J) const;
 };
+
+/// Largest state size the measurement models accept (Filter3D has 13): bounds stack-allocated Jacobians.
+constexpr int kMaxStateSize = 16;
+/// A 3 x state-size Jacobian that lives on the stack.
+using PointJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxStateSize>;
 
 /// True when x has the layout's size and only finite entries (every model checks this first).
 bool isUsableState(const Vector& x, const StateIndex& idx);
