@@ -1,6 +1,6 @@
 // Gated nearest-neighbour association of a detection to one of several candidate map elements, in measurement
-// space: the candidate with the smallest Mahalanobis distance inside the gate wins; a detection with two or more
-// candidates inside the gate is ambiguous and not used (DESIGN.md section 3).
+// space: the candidate with the smallest Mahalanobis distance inside the gate wins; a detection with two or
+// more candidates inside the gate is ambiguous and not used (DESIGN.md section 3).
 #pragma once
 
 #include <vector>
@@ -9,10 +9,10 @@ namespace dkff_localization {
 namespace core {
 
 enum class AssociationStatus {
-  kAssociated,  ///< exactly one candidate inside the gate
-  kOutsideGate, ///< no candidate inside the gate (but at least one could be evaluated)
-  kAmbiguous,   ///< two or more candidates inside the gate
-  kInvalid,     ///< no candidate could be evaluated (h undefined, non-finite, S not positive definite)
+  kAssociated,   ///< exactly one candidate inside the gate
+  kOutsideGate,  ///< no candidate inside the gate (but at least one could be evaluated)
+  kAmbiguous,    ///< two or more candidates inside the gate
+  kInvalid,      ///< no candidate could be evaluated (h undefined, non-finite, S not positive definite)
 };
 
 struct CandidateScore {
@@ -22,8 +22,8 @@ struct CandidateScore {
 
 struct AssociationResult {
   AssociationStatus status = AssociationStatus::kInvalid;
-  int index = -1;      ///< the chosen candidate (kAssociated only)
-  int inside_gate = 0; ///< number of candidates inside the gate
+  int index = -1;       ///< the chosen candidate (kAssociated only)
+  int inside_gate = 0;  ///< number of candidates inside the gate
 };
 
 /// Chooses among scored candidates with gate threshold `threshold` (use +inf to only pick the nearest; then

@@ -16,7 +16,8 @@ namespace core {
 
 /// x^T A^+ x for a symmetric positive semidefinite A and x in (numerically near) the range of A, with
 /// rank = the numerical rank of A: a diagonally pivoted Cholesky factorization stops at the first pivot below
-/// rel_tol * the largest pivot (the rest of A is then numerically zero). Returns NaN when A or x are not finite.
+/// rel_tol * the largest pivot (the rest of A is then numerically zero). Returns NaN when A or x are not
+/// finite.
 template <typename MatA, typename VecX>
 double psdPseudoInverseQuadratic(const MatA& A_in, const VecX& x_in, double rel_tol, int& rank) {
   typename MatA::PlainObject A = A_in;
@@ -51,10 +52,10 @@ double psdPseudoInverseQuadratic(const MatA& A_in, const VecX& x_in, double rel_
   return q;
 }
 
-/// The local-vs-master statistic in information form. With the local filter's increments Y = sum H^T R^-1 H and
-/// y = P_i^-1 (x_i - m), cov(y) = P_i^-1 (M - P_i) P_i^-1 = Y + Y M Y, so
-/// (x_i - m)^T (M - P_i)^+ (x_i - m) = y^T (Y + Y M Y)^+ y, without subtracting the nearly equal M and P_i.
-/// dof = the numerical rank (the number of state directions the measurements observe).
+/// The local-vs-master statistic in information form. With the local filter's increments Y = sum H^T R^-1 H
+/// and y = P_i^-1 (x_i - m), cov(y) = P_i^-1 (M - P_i) P_i^-1 = Y + Y M Y, so (x_i - m)^T (M - P_i)^+ (x_i -
+/// m) = y^T (Y + Y M Y)^+ y, without subtracting the nearly equal M and P_i. dof = the numerical rank (the
+/// number of state directions the measurements observe).
 template <typename MatN, typename VecN>
 double localMasterStatistic(const MatN& Y, const VecN& y, const MatN& M, int& dof) {
   typename MatN::PlainObject A = Y;

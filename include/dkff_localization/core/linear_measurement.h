@@ -1,6 +1,6 @@
 // z = H x + b + noise: a generic linear measurement model (any state layout). Used by the tests of the fusion
-// (the linear Gaussian case where the DKFF must equal the centralized Kalman filter) and usable by users, e.g. a
-// direct observation of a subset of states.
+// (the linear Gaussian case where the DKFF must equal the centralized Kalman filter) and usable by users,
+// e.g. a direct observation of a subset of states.
 #pragma once
 
 #include <vector>

@@ -1,13 +1,13 @@
-// One local filter of the DKFF (paper eq 19/20): from the master prior (m, M) fed back at an epoch and its own
-// measurements at that epoch it gates and associates each measurement, computes its information-form
-// posterior P_i^-1 = M^-1 + H^T R^-1 H, x_i = m + P_i H^T R^-1 (z - h(x_lin) + H (x_lin - m)) (linearized at the
-// prior, optionally iterated), monitors its consistency and hands its information increments to the master.
+// One local filter of the DKFF (paper eq 19/20): from the master prior (m, M) fed back at an epoch and its
+// own measurements at that epoch it gates and associates each measurement, computes its information-form
+// posterior P_i^-1 = M^-1 + H^T R^-1 H, x_i = m + P_i H^T R^-1 (z - h(x_lin) + H (x_lin - m)) (linearized at
+// the prior, optionally iterated), monitors its consistency and hands its information increments to the
+// master.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <memory>
 #include <vector>
-
-#include <Eigen/Cholesky>
 
 #include "dkff_localization/core/association.h"
 #include "dkff_localization/core/consistency_monitor.h"
@@ -25,14 +25,14 @@ struct FeedbackPrior {
   using VectorN = Eigen::Matrix<double, N, 1>;
   using MatrixN = Eigen::Matrix<double, N, N>;
   double t_s = 0.0;
-  VectorN m;        ///< prior mean
-  MatrixN M;        ///< prior covariance
-  MatrixN M_inv;    ///< M^-1 (from a Cholesky factorization of M)
-  Vector m_dynamic; ///< m as a dynamic vector, for MeasurementModel::evaluate
+  VectorN m;         ///< prior mean
+  MatrixN M;         ///< prior covariance
+  MatrixN M_inv;     ///< M^-1 (from a Cholesky factorization of M)
+  Vector m_dynamic;  ///< m as a dynamic vector, for MeasurementModel::evaluate
 };
 
-/// What a local filter hands to the master at an epoch: its information increments. With P_i^-1 = M^-1 + Y and
-/// x_i = m + P_i y, eq 21 becomes P^-1 = M^-1 + sum Y_i, x = m + P sum y_i (MasterFilter::fuse).
+/// What a local filter hands to the master at an epoch: its information increments. With P_i^-1 = M^-1 + Y
+/// and x_i = m + P_i y, eq 21 becomes P^-1 = M^-1 + sum Y_i, x = m + P sum y_i (MasterFilter::fuse).
 template <int N>
 struct LocalContribution {
   Eigen::Matrix<double, N, N> Y;  ///< sum H^T R^-1 H at the final linearization point
@@ -53,8 +53,9 @@ class LocalFilter {
 
   LocalFilter(const LocalFilterConfig& config, int state_size);
 
-  /// Processes this filter's measurements of the epoch at prior.t_s. Returns true when it contributes `out` to
-  /// the master (some measurement was used and the filter is not excluded). Never throws, never produces NaN.
+  /// Processes this filter's measurements of the epoch at prior.t_s. Returns true when it contributes `out`
+  /// to the master (some measurement was used and the filter is not excluded). Never throws, never produces
+  /// NaN.
   bool update(const FeedbackPrior<N>& prior, const MotionModel& model,
               const std::vector<const Measurement*>& measurements, LocalContribution<N>& out);
 

@@ -9,13 +9,14 @@ namespace core {
 
 struct LocalFilterConfig {
   std::string name;
-  double gate_probability = 0.999;  ///< chi-square quantile of the per-measurement Mahalanobis gate; <= 0 disables
-  int max_iterations = 1;           ///< iterated linearization about the local posterior (1 = plain EKF update)
-  bool fault_exclusion = true;      ///< exclude the filter while it is inconsistent with the master
+  double gate_probability =
+      0.999;               ///< chi-square quantile of the per-measurement Mahalanobis gate; <= 0 disables
+  int max_iterations = 1;  ///< iterated linearization about the local posterior (1 = plain EKF update)
+  bool fault_exclusion = true;             ///< exclude the filter while it is inconsistent with the master
   double consistency_probability = 0.999;  ///< chi-square quantile of the local-vs-master test
-  double exclusion_time_s = 2.0;    ///< [s] continuously inconsistent this long -> excluded
-  double readmission_time_s = 2.0;  ///< [s] continuously consistent this long -> re-admitted
-  double nis_window_s = 5.0;        ///< [s] window of the running average NIS
+  double exclusion_time_s = 2.0;           ///< [s] continuously inconsistent this long -> excluded
+  double readmission_time_s = 2.0;         ///< [s] continuously consistent this long -> re-admitted
+  double nis_window_s = 5.0;               ///< [s] window of the running average NIS
 
   /// Empty when usable, else a message naming the first bad field.
   std::string validate() const;

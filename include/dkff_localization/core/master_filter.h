@@ -1,6 +1,6 @@
-// The master filter of the DKFF (paper eq 21, generalized to n local filters): holds the fused estimate (m, M),
-// predicts it with the motion model to the next epoch, feeds it back as the prior of every local filter, and
-// fuses the local posteriors of the n contributing filters,
+// The master filter of the DKFF (paper eq 21, generalized to n local filters): holds the fused estimate (m,
+// M), predicts it with the motion model to the next epoch, feeds it back as the prior of every local filter,
+// and fuses the local posteriors of the n contributing filters,
 //   P^-1 = sum_i P_i^-1 - (n-1) M^-1,   x = P (sum_i P_i^-1 x_i - (n-1) M^-1 m),
 // computed in the equivalent and well-conditioned form P^-1 = M^-1 + sum_i Y_i, x = m + P sum_i y_i.
 #pragma once
@@ -21,8 +21,8 @@ class MasterFilter {
 
   explicit MasterFilter(int state_size);
 
-  /// Sets the estimate; P is symmetrized and repaired to be positive definite. False (nothing set) when x or P
-  /// have the wrong size or non-finite entries.
+  /// Sets the estimate; P is symmetrized and repaired to be positive definite. False (nothing set) when x or
+  /// P have the wrong size or non-finite entries.
   bool set(double t_s, const Vector& x, const Matrix& P);
   /// Predicts (m, M) to t_s >= time() with the motion model (no-op for t_s <= time()).
   void predictTo(double t_s, const MotionModel& model);
