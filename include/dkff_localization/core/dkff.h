@@ -1,6 +1,6 @@
-// The decentralized Kalman filter with feedback (paper section V): one local filter per input, a master filter
-// that fuses their information-form posteriors (eq 19-21), the fused prior (m, M) fed back at every epoch, and
-// time ordering with exact re-filtering of out-of-order measurements inside a window.
+// The decentralized Kalman filter with feedback (paper section V): one local filter per input, a master
+// filter that fuses their information-form posteriors (eq 19-21), the fused prior (m, M) fed back at every
+// epoch, and time ordering with exact re-filtering of out-of-order measurements inside a window.
 #pragma once
 
 #include <cstdint>
@@ -19,7 +19,8 @@ namespace core {
 struct DkffConfig {
   double out_of_order_window_s = 0.5;  ///< [s] older measurements are dropped and counted
   double epoch_tolerance_s = 1e-6;     ///< [s] measurements this close in time fuse in one epoch
-  std::size_t max_queued = 100000;     ///< queued (not yet fused) measurements beyond this are dropped and counted
+  std::size_t max_queued =
+      100000;  ///< queued (not yet fused) measurements beyond this are dropped and counted
 
   /// Empty when usable, else a message naming the first bad field.
   std::string validate() const;
@@ -27,12 +28,12 @@ struct DkffConfig {
 
 /// Filter-wide counters.
 struct DkffStatistics {
-  std::uint64_t epochs = 0;            ///< fusion epochs processed (re-filtered ones counted again)
-  std::uint64_t refilters = 0;         ///< rewinds caused by out-of-order measurements
+  std::uint64_t epochs = 0;     ///< fusion epochs processed (re-filtered ones counted again)
+  std::uint64_t refilters = 0;  ///< rewinds caused by out-of-order measurements
   std::uint64_t dropped_queue_full = 0;
-  std::uint64_t fusion_failures = 0;   ///< epochs whose fused information matrix was not positive definite
-  std::size_t history_epochs = 0;      ///< epochs currently kept for re-filtering
-  std::size_t queued = 0;              ///< measurements waiting for processUntil
+  std::uint64_t fusion_failures = 0;  ///< epochs whose fused information matrix was not positive definite
+  std::size_t history_epochs = 0;     ///< epochs currently kept for re-filtering
+  std::size_t queued = 0;             ///< measurements waiting for processUntil
 };
 
 class Dkff {
@@ -48,22 +49,25 @@ class Dkff {
   const LocalFilterConfig& localFilterConfig(int id) const;
   const LocalFilterStats& stats(int id) const;
 
-  /// (Re)starts the filter at time t_s with state x and covariance P; clears queued data and history.
-  void initialize(double t_s, const Vector& x, const Matrix& P);
+  /// (Re)starts the filter at time t_s with state x and covariance P (symmetrized, repaired to positive
+  /// definite); clears queued data and history. Returns false (nothing changed) for wrong sizes or non-finite
+  /// values.
+  bool initialize(double t_s, const Vector& x, const Matrix& P);
   /// Forgets the state, queued data and history (statistics are kept).
   void reset();
   bool initialized() const;
 
-  /// Queues a measurement for local filter `id` at time t_s. Returns false when it is dropped (not initialized,
-  /// or older than the out-of-order window; counted in stats().dropped_late) or invalid (counted).
+  /// Queues a measurement for local filter `id` at time t_s. Returns false when it is dropped (not
+  /// initialized, or older than the out-of-order window; counted in stats().dropped_late) or invalid
+  /// (counted).
   bool addMeasurement(int id, double t_s, const Measurement& m);
   /// The same without copying m.
   bool addMeasurement(int id, double t_s, Measurement&& m);
 
-  /// Fuses every queued measurement with stamp <= t_s in stamp order, one epoch per distinct stamp: predict the
-  /// master to the stamp, feed (m, M) back, update the local filters that have data, fuse them in the master.
-  /// A measurement queued behind the current time (inside the window) rewinds to the saved state before it
-  /// and re-filters everything after it. Does not predict past the last fused stamp.
+  /// Fuses every queued measurement with stamp <= t_s in stamp order, one epoch per distinct stamp: predict
+  /// the master to the stamp, feed (m, M) back, update the local filters that have data, fuse them in the
+  /// master. A measurement queued behind the current time (inside the window) rewinds to the saved state
+  /// before it and re-filters everything after it. Does not predict past the last fused stamp.
   void processUntil(double t_s);
 
   /// The fused estimate predicted to t_s (>= time()) without changing the filter.

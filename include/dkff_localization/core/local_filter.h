@@ -39,17 +39,18 @@ struct LocalContribution {
   Eigen::Matrix<double, N, 1> y;  ///< sum H^T R^-1 (z - h(x_lin) + H (x_lin - m))
 };
 
+/// The fusion-time state of a local filter that re-filtering restores.
+struct LocalFilterSnapshot {
+  LocalFilterStats stats;
+  ConsistencyMonitor::Timers timers;
+};
+
 template <int N>
 class LocalFilter {
  public:
   using VectorN = Eigen::Matrix<double, N, 1>;
   using MatrixN = Eigen::Matrix<double, N, N>;
-
-  /// The fusion-time state that re-filtering restores.
-  struct Snapshot {
-    LocalFilterStats stats;
-    ConsistencyMonitor::Timers timers;
-  };
+  using Snapshot = LocalFilterSnapshot;
 
   LocalFilter(const LocalFilterConfig& config, int state_size);
 
@@ -68,24 +69,31 @@ class LocalFilter {
   void resetMonitor();
 
  private:
-  struct Workspace {  // per measurement dimension, so that nothing reallocates in steady state
-    Vector h, r;
-    Matrix H;
+  struct Workspace {     // per measurement dimension, so that nothing reallocates in steady state
+    Vector h, r, w;      // h(x), residual z - h, whitened innovation
+    Matrix H, W, HM, S;  // Jacobian, whitened Jacobian L_R^-1 H, H M, innovation covariance
+    Eigen::LLT<Matrix> R_llt, S_llt;
   };
   struct Accepted {  // a gated measurement with its associated model
     const Measurement* measurement;
     const MeasurementModel* model;
   };
   Workspace& workspace(int dim);
-  /// Gating and association of one measurement at the prior. Returns the chosen model or nullptr.
-  const MeasurementModel* associate(const FeedbackPrior<N>& prior, const Measurement& m, double& d2_out);
-  /// h, H at x_lin; residual; whitened accumulation into Y, y (with H (x_lin - m)). False if not evaluable.
-  bool accumulate(const Measurement& m, const MeasurementModel& model, const Vector& x_lin,
-                  const VectorN& dx_lin, MatrixN& Y, VectorN& y, double* r_Rinv_r);
+  /// Evaluates the model at the prior mean; d2 = r^T S^-1 r with S = H M H^T + R. False if not evaluable
+  /// (h undefined, sizes, non-finite values, S or R not positive definite).
+  bool score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
+             const MeasurementModel& mm, double& d2);
+  /// Adds H^T R^-1 H to Y and H^T R^-1 (r + H dx_lin) to y, and r^T R^-1 r to r_Rinv_r, with h, H evaluated
+  /// at x_lin (or, with reuse, taken from the workspace filled by score() at the prior). False if not
+  /// evaluable.
+  bool accumulate(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
+                  const Vector& x_lin, const VectorN& dx_lin, bool reuse, MatrixN& Y, VectorN& y,
+                  double& r_Rinv_r);
 
   LocalFilterConfig config_;
   int state_size_;
   ChiSquareGate gate_;
+  ChiSquareGate association_gate_;  // the gate itself, or 0.999 when gating is disabled
   ChiSquareGate consistency_gate_;
   ConsistencyMonitor monitor_;
   LocalFilterStats stats_;
@@ -93,6 +101,9 @@ class LocalFilter {
   std::vector<Accepted> accepted_;
   std::vector<CandidateScore> scores_;
   Vector x_lin_;
+  MatrixN Y_, Y_next_;
+  VectorN y_, y_next_, dx_, dx_next_;
+  Eigen::LLT<MatrixN> info_llt_;
 };
 
 }  // namespace core

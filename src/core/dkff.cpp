@@ -1,0 +1,287 @@
+// Dkff: time ordering of the queued measurements, one fusion epoch per distinct stamp, and exact re-filtering
+// of out-of-order measurements from a bounded history of epochs (state, covariance, local-filter state,
+// measurements). The epoch itself (eq 19-21) is FusionEngine's.
+#include "dkff_localization/core/dkff.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "dkff_localization/core/fusion_engine.h"
+
+namespace dkff_localization {
+namespace core {
+
+std::string DkffConfig::validate() const {
+  if (!(out_of_order_window_s >= 0.0) || !std::isfinite(out_of_order_window_s)) {
+    return "out_of_order_window_s must be >= 0 and finite";
+  }
+  if (!(epoch_tolerance_s >= 0.0) || !std::isfinite(epoch_tolerance_s)) {
+    return "epoch_tolerance_s must be >= 0 and finite";
+  }
+  if (max_queued < 1) return "max_queued must be >= 1";
+  return std::string();
+}
+
+namespace {
+
+struct Entry {
+  double t_s;
+  std::uint64_t seq;  // arrival order, breaks ties between equal stamps
+  int filter;
+  Measurement m;
+};
+
+bool earlier(const Entry& a, const Entry& b) { return a.t_s < b.t_s || (a.t_s == b.t_s && a.seq < b.seq); }
+
+struct Saved {  // the estimate and the local filters after an epoch (or at initialization)
+  double t_s = 0.0;
+  Vector x;
+  Matrix P;
+  std::vector<LocalFilterSnapshot> filters;
+};
+
+struct Epoch {
+  double t_s = 0.0;
+  std::vector<Entry> entries;
+  Saved after;
+};
+
+// Measurement checks that do not need the state (the fusion checks the rest and counts it).
+bool usable(const Measurement& m) {
+  const Eigen::Index d = m.z.size();
+  if (d == 0 || m.candidates.empty() || !m.z.allFinite()) return false;
+  if (m.R.rows() != d || m.R.cols() != d || !m.R.allFinite()) return false;
+  if (!m.R.isApprox(m.R.transpose(), 1e-9) && (m.R - m.R.transpose()).norm() > 1e-12) return false;
+  for (const auto& c : m.candidates) {
+    if (c == nullptr || c->dimension() != d) return false;
+  }
+  const Eigen::LLT<Matrix> llt(m.R);
+  return llt.info() == Eigen::Success && (llt.matrixLLT().diagonal().array() > 0.0).all();
+}
+
+}  // namespace
+
+struct Dkff::Impl {
+  std::shared_ptr<const MotionModel> model;
+  DkffConfig config;
+  std::unique_ptr<FusionEngine> engine;
+  std::vector<LocalFilterConfig> configs;
+  std::vector<std::uint64_t> dropped_late, invalid_on_arrival;
+  mutable std::vector<LocalFilterStats> merged;
+  DkffStatistics statistics;
+
+  bool initialized = false;
+  bool base_is_initial = true;  // the base is the initialization (measurements at its stamp may still fuse)
+  Saved base;                   // the state before the oldest epoch in history
+  std::deque<Epoch> history;
+  std::vector<Epoch> spare;  // recycled epochs (their vectors keep their capacity)
+  std::vector<Entry> pending;
+  std::uint64_t next_seq = 0;
+  std::vector<std::vector<const Measurement*>> per_filter;
+
+  double t_now = 0.0;
+  Vector x;
+  Matrix P;
+
+  void save(Saved& s) {
+    engine->getState(s.t_s, s.x, s.P);
+    engine->snapshot(s.filters);
+  }
+
+  Epoch takeEpoch() {
+    if (spare.empty()) return Epoch();
+    Epoch e = std::move(spare.back());
+    spare.pop_back();
+    e.entries.clear();
+    return e;
+  }
+
+  bool add(int id, double t_s, Measurement&& m) {
+    if (id < 0 || id >= static_cast<int>(configs.size())) return false;
+    if (!initialized || !std::isfinite(t_s)) {
+      ++dropped_late[id];
+      return false;
+    }
+    if (!usable(m)) {
+      ++invalid_on_arrival[id];
+      return false;
+    }
+    const double tol = config.epoch_tolerance_s;
+    const bool too_old = t_s < t_now - config.out_of_order_window_s ||
+                         (base_is_initial ? t_s < base.t_s - tol : t_s <= base.t_s + tol);
+    if (too_old) {
+      ++dropped_late[id];
+      return false;
+    }
+    if (pending.size() >= config.max_queued) {
+      ++dropped_late[id];
+      ++statistics.dropped_queue_full;
+      return false;
+    }
+    Entry e{std::max(t_s, base.t_s), next_seq++, id, std::move(m)};
+    if (pending.empty() || !earlier(e, pending.back())) {
+      pending.push_back(std::move(e));
+    } else {
+      pending.insert(std::upper_bound(pending.begin(), pending.end(), e, earlier), std::move(e));
+    }
+    return true;
+  }
+
+  // A pending measurement at or before the last fused epoch: go back to the state before the first epoch it
+  // affects and put that epoch's and all later epochs' measurements back into the queue.
+  void rewindIfNeeded() {
+    if (pending.empty() || history.empty()) return;
+    const double tol = config.epoch_tolerance_s;
+    const double t_first = pending.front().t_s;
+    if (t_first > history.back().t_s + tol) return;
+    std::size_t k = history.size();
+    while (k > 0 && history[k - 1].t_s + tol >= t_first) --k;
+    const Saved& before = k == 0 ? base : history[k - 1].after;
+    engine->setState(before.t_s, before.x, before.P);
+    engine->restore(before.filters, history[k].t_s);
+    for (std::size_t i = k; i < history.size(); ++i) {
+      for (Entry& e : history[i].entries) pending.push_back(std::move(e));
+    }
+    std::sort(pending.begin(), pending.end(), earlier);
+    while (history.size() > k) {
+      spare.push_back(std::move(history.back()));
+      history.pop_back();
+    }
+    ++statistics.refilters;
+  }
+
+  void processUntil(double t_s) {
+    if (!initialized) return;
+    rewindIfNeeded();
+    const double tol = config.epoch_tolerance_s;
+    std::size_t begin = 0;
+    while (begin < pending.size() && pending[begin].t_s <= t_s) {
+      const double t_epoch = pending[begin].t_s;
+      std::size_t end = begin;
+      while (end < pending.size() && pending[end].t_s <= t_epoch + tol) ++end;
+      Epoch epoch = takeEpoch();
+      epoch.t_s = t_epoch;
+      for (std::size_t i = begin; i < end; ++i) epoch.entries.push_back(std::move(pending[i]));
+      for (auto& list : per_filter) list.clear();
+      for (const Entry& e : epoch.entries) per_filter[e.filter].push_back(&e.m);
+      if (!engine->processEpoch(t_epoch, per_filter)) ++statistics.fusion_failures;
+      ++statistics.epochs;
+      save(epoch.after);
+      history.push_back(std::move(epoch));
+      begin = end;
+    }
+    pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(begin));
+    if (!history.empty()) {
+      engine->getState(t_now, x, P);
+      // Keep the epochs inside the window; the newest one older than it becomes the base.
+      const double oldest = t_now - config.out_of_order_window_s;
+      while (!history.empty() && history.front().t_s < oldest) {
+        std::swap(base, history.front().after);
+        base_is_initial = false;
+        spare.push_back(std::move(history.front()));
+        history.pop_front();
+      }
+    }
+    statistics.history_epochs = history.size();
+    statistics.queued = pending.size();
+  }
+
+  void clearQueues() {
+    for (Epoch& e : history) spare.push_back(std::move(e));
+    history.clear();
+    pending.clear();
+    statistics.history_epochs = 0;
+    statistics.queued = 0;
+  }
+};
+
+Dkff::Dkff(std::shared_ptr<const MotionModel> model, const DkffConfig& config) : impl_(new Impl) {
+  if (model == nullptr) throw std::invalid_argument("Dkff: null motion model");
+  const std::string error = config.validate();
+  if (!error.empty()) throw std::invalid_argument("Dkff: " + error);
+  impl_->model = model;
+  impl_->config = config;
+  impl_->engine = FusionEngine::create(model);
+  impl_->x = Vector::Zero(model->size());
+  impl_->P = Matrix::Identity(model->size(), model->size());
+}
+
+Dkff::~Dkff() = default;
+
+int Dkff::addLocalFilter(const LocalFilterConfig& config) {
+  const std::string error = config.validate();
+  if (!error.empty()) throw std::invalid_argument("local filter '" + config.name + "': " + error);
+  impl_->configs.push_back(config);
+  impl_->dropped_late.push_back(0);
+  impl_->invalid_on_arrival.push_back(0);
+  impl_->per_filter.emplace_back();
+  const int id = impl_->engine->addLocalFilter(config);
+  if (impl_->initialized) impl_->engine->snapshot(impl_->base.filters);
+  return id;
+}
+
+std::size_t Dkff::numLocalFilters() const { return impl_->configs.size(); }
+
+const LocalFilterConfig& Dkff::localFilterConfig(int id) const { return impl_->configs.at(id); }
+
+const LocalFilterStats& Dkff::stats(int id) const {
+  Impl& d = *impl_;
+  d.merged.resize(d.configs.size());
+  LocalFilterStats& s = d.merged.at(id);
+  s = d.engine->stats(id);
+  s.dropped_late += d.dropped_late[id];
+  s.rejected_invalid += d.invalid_on_arrival[id];
+  return s;
+}
+
+bool Dkff::initialize(double t_s, const Vector& x, const Matrix& P) {
+  Impl& d = *impl_;
+  if (!d.engine->setState(t_s, x, P)) return false;
+  d.clearQueues();
+  d.initialized = true;
+  d.base_is_initial = true;
+  d.save(d.base);
+  d.engine->getState(d.t_now, d.x, d.P);
+  return true;
+}
+
+void Dkff::reset() {
+  impl_->clearQueues();
+  impl_->initialized = false;
+  impl_->engine->resetMonitors();
+}
+
+bool Dkff::initialized() const { return impl_->initialized; }
+
+bool Dkff::addMeasurement(int id, double t_s, const Measurement& m) {
+  return impl_->add(id, t_s, Measurement(m));
+}
+
+bool Dkff::addMeasurement(int id, double t_s, Measurement&& m) { return impl_->add(id, t_s, std::move(m)); }
+
+void Dkff::processUntil(double t_s) { impl_->processUntil(t_s); }
+
+void Dkff::predicted(double t_s, Vector& x, Matrix& P) const {
+  x = impl_->x;
+  P = impl_->P;
+  const double dt = t_s - impl_->t_now;
+  if (!impl_->initialized || !(dt > 0.0)) return;
+  Matrix F, Q;
+  impl_->model->predict(x, dt, F, Q);
+  if (!x.allFinite() || !F.allFinite() || !Q.allFinite()) {
+    x = impl_->x;
+    return;
+  }
+  P = F * P * F.transpose() + Q;
+  P = 0.5 * (P + P.transpose());
+}
+
+double Dkff::time() const { return impl_->t_now; }
+const Vector& Dkff::state() const { return impl_->x; }
+const Matrix& Dkff::covariance() const { return impl_->P; }
+const MotionModel& Dkff::motionModel() const { return *impl_->model; }
+const DkffStatistics& Dkff::statistics() const { return impl_->statistics; }
+
+}  // namespace core
+}  // namespace dkff_localization

@@ -1,0 +1,238 @@
+// Local filter of the DKFF (paper eq 19/20) in information form, with gating, association, iterated
+// linearization and the consistency monitor.
+#include "dkff_localization/core/local_filter.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace dkff_localization {
+namespace core {
+
+std::string LocalFilterConfig::validate() const {
+  if (!(gate_probability < 1.0) || std::isnan(gate_probability)) return "gate_probability must be < 1";
+  if (max_iterations < 1 || max_iterations > 100) return "max_iterations must be in [1, 100]";
+  if (!(consistency_probability > 0.0 && consistency_probability < 1.0)) {
+    return "consistency_probability must be in (0, 1)";
+  }
+  if (!(exclusion_time_s >= 0.0) || !std::isfinite(exclusion_time_s)) return "exclusion_time_s must be >= 0";
+  if (!(readmission_time_s >= 0.0) || !std::isfinite(readmission_time_s)) {
+    return "readmission_time_s must be >= 0";
+  }
+  if (!(nis_window_s > 0.0) || !std::isfinite(nis_window_s)) return "nis_window_s must be > 0";
+  return std::string();
+}
+
+template <int N>
+LocalFilter<N>::LocalFilter(const LocalFilterConfig& config, int state_size)
+    : config_(config),
+      state_size_(state_size),
+      gate_(config.gate_probability),
+      association_gate_(config.gate_probability > 0.0 ? config.gate_probability : 0.999),
+      consistency_gate_(config.consistency_probability),
+      monitor_(ConsistencyMonitor::Config{config.fault_exclusion, config.exclusion_time_s,
+                                          config.readmission_time_s, config.nis_window_s}) {
+  Y_.setZero(state_size, state_size), Y_next_.setZero(state_size, state_size);
+  y_.setZero(state_size), y_next_.setZero(state_size), dx_.setZero(state_size), dx_next_.setZero(state_size);
+}
+
+template <int N>
+typename LocalFilter<N>::Workspace& LocalFilter<N>::workspace(int dim) {
+  if (static_cast<int>(workspaces_.size()) <= dim) workspaces_.resize(dim + 1);
+  return workspaces_[dim];
+}
+
+template <int N>
+bool LocalFilter<N>::score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
+                           const MeasurementModel& mm, double& d2) {
+  const int d = mm.dimension();
+  if (d < 1 || m.z.size() != d || m.R.rows() != d || m.R.cols() != d) return false;
+  Workspace& w = workspace(d);
+  if (!mm.evaluate(prior.m_dynamic, model.index(), w.h, w.H)) return false;
+  if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
+  if (!w.h.allFinite() || !w.H.allFinite()) return false;
+  w.r = mm.residual(m.z, w.h);
+  if (w.r.size() != d || !w.r.allFinite()) return false;
+  w.HM.noalias() = w.H.lazyProduct(prior.M);
+  w.S.noalias() = w.HM.lazyProduct(w.H.transpose());
+  w.S += m.R;
+  w.S_llt.compute(w.S);
+  if (w.S_llt.info() != Eigen::Success || !(w.S_llt.matrixLLT().diagonal().array() > 0.0).all()) return false;
+  w.w = w.S_llt.matrixL().solve(w.r);
+  d2 = w.w.squaredNorm();
+  return std::isfinite(d2);
+}
+
+template <int N>
+bool LocalFilter<N>::accumulate(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
+                                const Vector& x_lin, const VectorN& dx_lin, bool reuse, MatrixN& Y,
+                                VectorN& y, double& r_Rinv_r) {
+  const int d = mm.dimension();
+  Workspace& w = workspace(d);
+  if (!reuse) {
+    if (!mm.evaluate(x_lin, idx, w.h, w.H)) return false;
+    if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
+    if (!w.h.allFinite() || !w.H.allFinite()) return false;
+    w.r = mm.residual(m.z, w.h);
+    if (w.r.size() != d || !w.r.allFinite()) return false;
+  }
+  w.R_llt.compute(m.R);
+  if (w.R_llt.info() != Eigen::Success || !(w.R_llt.matrixLLT().diagonal().array() > 0.0).all()) return false;
+  // Whitening with R = L L^T: H^T R^-1 H = W^T W, H^T R^-1 v = W^T L^-1 v.
+  w.W = w.H;
+  w.R_llt.matrixL().solveInPlace(w.W);
+  w.w = w.r;
+  w.R_llt.matrixL().solveInPlace(w.w);
+  r_Rinv_r += w.w.squaredNorm();
+  w.w.noalias() += w.W.lazyProduct(dx_lin);  // the innovation of the linearization at x_lin (IEKF)
+  Y.noalias() += w.W.transpose().lazyProduct(w.W);
+  y.noalias() += w.W.transpose().lazyProduct(w.w);
+  return true;
+}
+
+template <int N>
+bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& model,
+                            const std::vector<const Measurement*>& measurements, LocalContribution<N>& out) {
+  const StateIndex& idx = model.index();
+  accepted_.clear();
+  Y_.setZero(state_size_, state_size_);
+  y_.setZero(state_size_);
+  dx_.setZero(state_size_);
+  double r_Rinv_r = 0.0;
+  int outside_gate = 0, dof_nis = 0;
+  stats_.last_stamp_s = prior.t_s;
+
+  // Gating and association at the prior; the measurements that pass are accumulated at once (linearized at
+  // m).
+  for (const Measurement* m : measurements) {
+    if (m == nullptr || m->candidates.empty()) {
+      ++stats_.rejected_invalid;
+      continue;
+    }
+    const MeasurementModel* chosen = nullptr;
+    double d2 = 0.0;
+    bool reuse = false;
+    if (m->candidates.size() == 1) {
+      const MeasurementModel* mm = m->candidates.front().get();
+      if (mm == nullptr || !score(prior, model, *m, *mm, d2)) {
+        ++stats_.rejected_invalid;
+        continue;
+      }
+      if (!gate_.accepts(d2, mm->dimension())) {
+        ++stats_.rejected_gate, ++outside_gate;
+        continue;
+      }
+      chosen = mm, reuse = true;
+    } else {
+      scores_.assign(m->candidates.size(), CandidateScore());
+      for (std::size_t c = 0; c < m->candidates.size(); ++c) {
+        const MeasurementModel* mm = m->candidates[c].get();
+        scores_[c].valid = mm != nullptr && score(prior, model, *m, *mm, scores_[c].d2);
+      }
+      const AssociationResult a = associateNearest(scores_, association_gate_.threshold(m->z.size()));
+      if (a.status == AssociationStatus::kInvalid) {
+        ++stats_.rejected_invalid;
+        continue;
+      }
+      if (a.status == AssociationStatus::kOutsideGate) {
+        ++stats_.rejected_gate, ++outside_gate;
+        continue;
+      }
+      if (a.status == AssociationStatus::kAmbiguous) {
+        ++stats_.rejected_gate, ++stats_.rejected_ambiguous;
+        continue;
+      }
+      chosen = m->candidates[a.index].get();
+    }
+    if (!accumulate(*m, *chosen, idx, prior.m_dynamic, dx_, reuse, Y_, y_, r_Rinv_r)) {
+      ++stats_.rejected_invalid;
+      continue;
+    }
+    accepted_.push_back(Accepted{m, chosen});
+    dof_nis += chosen->dimension();
+  }
+
+  if (accepted_.empty()) {
+    // Every measurement outside the gate counts as an inconsistent epoch (the monitor of an excluded filter
+    // keeps running on it); only invalid or ambiguous data gives no verdict.
+    if (outside_gate > 0) {
+      stats_.excluded = monitor_.record(prior.t_s, false);
+      stats_.exclusions = monitor_.timers().exclusions;
+    }
+    return false;
+  }
+
+  // Local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20).
+  info_llt_.compute(prior.M_inv + Y_);
+  if (info_llt_.info() != Eigen::Success) {
+    stats_.rejected_invalid += accepted_.size();
+    return false;
+  }
+  dx_ = info_llt_.solve(y_);
+  // Stacked NIS of the update at the prior by Woodbury: r^T S^-1 r = r^T R^-1 r - y^T P_i y.
+  const double nis = std::max(0.0, r_Rinv_r - y_.dot(dx_));
+
+  // Iterated linearization (Gauss-Newton on the local MAP problem): relinearize at x_i = m + dx.
+  for (int it = 1; it < config_.max_iterations; ++it) {
+    x_lin_ = prior.m_dynamic;
+    x_lin_ += dx_;
+    model.normalize(x_lin_);
+    const VectorN dx_lin = model.difference(x_lin_, prior.m_dynamic);
+    Y_next_.setZero(state_size_, state_size_);
+    y_next_.setZero(state_size_);
+    double unused = 0.0;
+    bool ok = true;
+    for (const Accepted& a : accepted_) {
+      ok = ok && accumulate(*a.measurement, *a.model, idx, x_lin_, dx_lin, false, Y_next_, y_next_, unused);
+    }
+    if (!ok) break;  // h undefined at the iterate: keep the last good linearization
+    info_llt_.compute(prior.M_inv + Y_next_);
+    if (info_llt_.info() != Eigen::Success) break;
+    dx_next_ = info_llt_.solve(y_next_);
+    if (!dx_next_.allFinite()) break;
+    const double change = (dx_next_ - dx_).norm();
+    Y_.swap(Y_next_), y_.swap(y_next_), dx_.swap(dx_next_);
+    if (change <= 1e-10 * (1.0 + dx_.norm())) break;
+  }
+
+  // Fault detection: x_i - m against N(0, M - P_i), in information form.
+  int dof = 0;
+  const double consistency = localMasterStatistic(Y_, y_, prior.M, dof);
+  stats_.nis = nis;
+  monitor_.addNis(prior.t_s, nis, dof_nis);
+  stats_.nis_average = monitor_.nisAverage();
+  stats_.consistency = std::isfinite(consistency) ? consistency : 0.0;
+  stats_.consistency_dof = dof;
+  stats_.consistency_threshold = consistency_gate_.threshold(std::max(dof, 1));
+  const bool consistent = std::isfinite(consistency) && consistency <= stats_.consistency_threshold;
+  stats_.excluded = monitor_.record(prior.t_s, consistent);
+  stats_.exclusions = monitor_.timers().exclusions;
+  if (stats_.excluded) {
+    stats_.excluded_count += accepted_.size();
+    return false;
+  }
+  stats_.used += accepted_.size();
+  out.Y = 0.5 * (Y_ + Y_.transpose());
+  out.y = y_;
+  return true;
+}
+
+template <int N>
+void LocalFilter<N>::restore(const Snapshot& s, double t_s) {
+  stats_ = s.stats;
+  monitor_.rewind(s.timers, t_s);
+  stats_.nis_average = monitor_.nisAverage();
+}
+
+template <int N>
+void LocalFilter<N>::resetMonitor() {
+  monitor_.clear();
+  stats_.excluded = false;
+  stats_.nis = stats_.nis_average = stats_.consistency = 0.0;
+}
+
+template class LocalFilter<13>;
+template class LocalFilter<7>;
+template class LocalFilter<Eigen::Dynamic>;
+
+}  // namespace core
+}  // namespace dkff_localization

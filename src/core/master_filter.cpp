@@ -1,0 +1,128 @@
+// Master filter of the DKFF (paper eq 21) and the covariance repair shared by the fusion.
+#include "dkff_localization/core/master_filter.h"
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+namespace dkff_localization {
+namespace core {
+
+template <typename MatrixType>
+bool makeSymmetricPositiveDefinite(MatrixType& A, double min_eigenvalue) {
+  if (!A.allFinite()) return false;
+  A = (0.5 * (A + A.transpose())).eval();
+  Eigen::LLT<typename MatrixType::PlainObject> llt(A);
+  if (llt.info() == Eigen::Success && (llt.matrixLLT().diagonal().array() > 0.0).all()) return true;
+  // Rare path: clamp the eigenvalues (relative to the largest, so that the repair is scale-free).
+  Eigen::SelfAdjointEigenSolver<typename MatrixType::PlainObject> es(A);
+  if (es.info() != Eigen::Success) return false;
+  auto lambda = es.eigenvalues().eval();
+  const double floor = min_eigenvalue * std::max(1.0, lambda.cwiseAbs().maxCoeff());
+  for (Eigen::Index i = 0; i < lambda.size(); ++i) lambda(i) = std::max(lambda(i), floor);
+  A = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
+  A = (0.5 * (A + A.transpose())).eval();
+  return A.allFinite();
+}
+
+template <int N>
+MasterFilter<N>::MasterFilter(int state_size) : n_(state_size) {
+  m_.setZero(state_size);
+  M_.setIdentity(state_size, state_size);
+}
+
+template <int N>
+bool MasterFilter<N>::set(double t_s, const Vector& x, const Matrix& P) {
+  if (x.size() != n_ || P.rows() != n_ || P.cols() != n_ || !x.allFinite() || !P.allFinite() ||
+      !std::isfinite(t_s)) {
+    return false;
+  }
+  MatrixN M = P;
+  if (!makeSymmetricPositiveDefinite(M)) return false;
+  t_s_ = t_s;
+  m_ = x;
+  M_ = M;
+  return true;
+}
+
+template <int N>
+void MasterFilter<N>::predictTo(double t_s, const MotionModel& model) {
+  const double dt = t_s - t_s_;
+  if (!(dt > 0.0)) return;
+  x_dyn_ = m_;
+  model.predict(x_dyn_, dt, F_dyn_, Q_dyn_);
+  t_s_ = t_s;
+  if (x_dyn_.size() != n_ || F_dyn_.rows() != n_ || F_dyn_.cols() != n_ || Q_dyn_.rows() != n_ ||
+      Q_dyn_.cols() != n_ || !x_dyn_.allFinite() || !F_dyn_.allFinite() || !Q_dyn_.allFinite()) {
+    return;  // a model that cannot predict this state: keep the estimate (time advances)
+  }
+  const MatrixN F = F_dyn_;
+  MatrixN M = F * M_ * F.transpose();
+  M += Q_dyn_;
+  if (!makeSymmetricPositiveDefinite(M)) return;
+  m_ = x_dyn_;
+  M_ = M;
+}
+
+template <int N>
+bool MasterFilter<N>::feedback(FeedbackPrior<N>& prior) const {
+  prior.t_s = t_s_;
+  prior.m = m_;
+  prior.M = M_;
+  prior.m_dynamic = m_;
+  Eigen::LLT<MatrixN> llt(M_);
+  if (llt.info() != Eigen::Success) return false;
+  prior.M_inv = llt.solve(MatrixN::Identity(n_, n_));
+  prior.M_inv = (0.5 * (prior.M_inv + prior.M_inv.transpose())).eval();
+  return prior.M_inv.allFinite();
+}
+
+template <int N>
+bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContribution<N>* contributions, int n,
+                           const MotionModel& model) {
+  if (n < 1) return true;
+  // Eq 21 with P_i^-1 = M^-1 + Y_i and P_i^-1 x_i = P_i^-1 m + y_i:
+  //   P^-1 = sum P_i^-1 - (n-1) M^-1 = M^-1 + sum Y_i,   x = P (sum P_i^-1 x_i - (n-1) M^-1 m) = m + P sum
+  //   y_i.
+  MatrixN info = prior.M_inv;
+  VectorN y = VectorN::Zero(n_);
+  for (int i = 0; i < n; ++i) {
+    info += contributions[i].Y;
+    y += contributions[i].y;
+  }
+  info = (0.5 * (info + info.transpose())).eval();
+  // Cholesky of the Jacobi-scaled information D^-1/2 A D^-1/2 (unit diagonal): the states have different
+  // units, so conditioning is judged after scaling.
+  const VectorN d = info.diagonal();
+  if (!(d.array() > 0.0).all() || !d.allFinite()) return false;
+  const VectorN s = d.cwiseSqrt().cwiseInverse();
+  const MatrixN scaled = s.asDiagonal() * info * s.asDiagonal();
+  Eigen::LLT<MatrixN> llt(scaled);
+  // With a unit diagonal the largest Cholesky pivot is <= 1, so a smallest pivot^2 above 1e-14 bounds the
+  // (scaled) condition number estimate (max/min pivot)^2 below 1e14.
+  if (llt.info() != Eigen::Success) return false;
+  const double min_pivot = llt.matrixLLT().diagonal().minCoeff();
+  if (!(min_pivot * min_pivot > 1e-14)) return false;
+  const VectorN dx = s.asDiagonal() * llt.solve(s.asDiagonal() * y);
+  MatrixN P = s.asDiagonal() * llt.solve(MatrixN(s.asDiagonal()));
+  P = (0.5 * (P + P.transpose())).eval();
+  if (!dx.allFinite() || !P.allFinite()) return false;
+  x_dyn_ = prior.m;
+  x_dyn_ += dx;
+  model.normalize(x_dyn_);
+  if (!x_dyn_.allFinite()) return false;
+  m_ = x_dyn_;
+  M_ = P;
+  return true;
+}
+
+template class MasterFilter<13>;
+template class MasterFilter<7>;
+template class MasterFilter<Eigen::Dynamic>;
+template bool makeSymmetricPositiveDefinite<Matrix>(Matrix&, double);
+template bool makeSymmetricPositiveDefinite<Eigen::Matrix<double, 13, 13>>(Eigen::Matrix<double, 13, 13>&,
+                                                                           double);
+template bool makeSymmetricPositiveDefinite<Eigen::Matrix<double, 7, 7>>(Eigen::Matrix<double, 7, 7>&,
+                                                                         double);
+
+}  // namespace core
+}  // namespace dkff_localization
