@@ -1,0 +1,1 @@
+"""dkff_localization: HD map server, simulator and evaluation tools (the generated messages are .msg / .srv)."""
