@@ -126,3 +126,24 @@ def test_demo_town_route_from_lanelet2_routing():
     assert np.max(gaps) < 6.0 and np.linalg.norm(poly[-1, :2] - poly[0, :2]) < 6.0
     fixed, fixed_closed = plan_route(lmap, route[0].id, route[len(route) // 2].id, loop=False)
     assert not fixed_closed and fixed[0].id == route[0].id and fixed[-1].id == route[len(route) // 2].id
+
+
+def test_real_map_with_added_hills_applies_them_to_road_and_map():
+    real = os.path.join(REPO, "..", "shared", "data", "lanelet2", "mapping_example.osm")
+    if not os.path.isfile(real):
+        pytest.skip(f"real Lanelet2 map not found at {real} (../shared/data is not checked out)")
+    from dkff_localization.hd_map.loader import load_map
+    from dkff_localization.sim.scenario import Scenario
+    hills = {"alignments": [{"direction_deg": 10.0, "start_m": 1800.0, "elements": [
+        {"grade_pct": 6.0, "curvature": 0.0025, "transition_m": 10.0}, {"length_m": 40.0},
+        {"grade_pct": 0.0, "curvature": 0.0025, "transition_m": 10.0}]}]}
+    sc = Scenario({"map": {"file": real, "origin": {"latitude": 49.0, "longitude": 8.4}, "base_elevation_file": ""},
+                   "elevation": hills, "duration": 5.0})
+    profile = ElevationProfile.from_dict(hills)
+    flat = load_map(real, "utm", (49.0, 8.4, 0.0))
+    for a, b in zip(flat.landmarks, sc.hd_map.landmarks):       # the map it observes has the hills added
+        assert b.position[2] - a.position[2] == pytest.approx(float(profile.height(*a.position[:2])), abs=1e-9)
+    on_route = [sc.trajectory.state(t) for t in np.arange(0.0, 5.0, 0.5)]
+    for s in on_route:                                         # and so does the road (the map is flat there)
+        assert s.position[2] == pytest.approx(float(profile.height(*s.position[:2])), abs=1e-3)
+    assert max(s.position[2] for s in on_route) > 1.0 and sc.route_length_m > 300.0
