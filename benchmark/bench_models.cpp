@@ -121,12 +121,14 @@ void BM_EpochModelEvaluations(benchmark::State& state) {
   models.push_back(std::make_unique<Point3dSensor>(Isometry3::Identity(), ahead(x, idx, 20, 4, 2)));
   Vector h;
   Matrix H;
+  int ok = 0;
   for (auto _ : state) {
-    int ok = 0;
+    ok = 0;
     for (const auto& m : models) ok += m->evaluate(x, idx, h, H);
     benchmark::DoNotOptimize(ok);
   }
   state.counters["models"] = double(models.size());
+  state.counters["evaluated"] = double(ok);  // all of them must be valid at this state
 }
 
 }  // namespace

@@ -116,6 +116,7 @@ TEST(CameraProjection, BadIntrinsicsAreInvalid) {
   EXPECT_FALSE(CameraProjection(PinholeIntrinsics{0.0, 1000, 640, 360}, forwardCamera()).valid());
   EXPECT_FALSE(CameraProjection(PinholeIntrinsics{1000, 1000, std::nan(""), 360}, forwardCamera()).valid());
   EXPECT_FALSE(CameraProjection(testIntrinsics(), forwardCamera(), 0.0).valid());
+  EXPECT_FALSE(CameraProjection(PinholeIntrinsics{}, forwardCamera()).valid());
 }
 
 TEST(CameraProjection, CachedProjectionFollowsCameraLayoutAndState) {

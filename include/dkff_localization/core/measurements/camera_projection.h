@@ -14,7 +14,7 @@ namespace core {
 /// Intrinsics of the rectified image [px]. width/height 0 = unknown: then every point in front of the camera
 /// counts as in view.
 struct PinholeIntrinsics {
-  double fx, fy, cx, cy;
+  double fx = 0.0, fy = 0.0, cx = 0.0, cy = 0.0;  // a default-constructed value is invalid (fx = 0)
   int width = 0, height = 0;
 };
 
