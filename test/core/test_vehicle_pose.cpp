@@ -76,4 +76,7 @@ TEST(VehiclePose, RejectsStatesOfTheWrongSizeOrNotFinite) {
   Vector x = Vector::Zero(13);
   x(4) = std::nan("");
   EXPECT_FALSE(isUsableState(x, idx));
+  StateIndex no_pose;  // a layout without a horizontal pose
+  no_pose.size = 3;
+  EXPECT_FALSE(isUsableState(Vector::Zero(3), no_pose));
 }
