@@ -61,7 +61,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(t ${DKFF_CORE_TESTS})
     get_filename_component(n ${t} NAME_WE)
     catkin_add_gtest(${n} ${t})
-    target_link_libraries(${n} ${PROJECT_NAME}_core)
+    target_link_libraries(${n} ${PROJECT_NAME}_core GTest::gtest_main)  # catkin links gtest without main
   endforeach()
   include(cmake/tests.cmake OPTIONAL)
 endif()
