@@ -36,6 +36,7 @@ include(cmake/core.cmake)
 
 include_directories(include ${catkin_INCLUDE_DIRS})
 include(cmake/ros.cmake OPTIONAL)
+include(cmake/replay.cmake OPTIONAL)
 
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/benchmark/bench_core.cpp")

@@ -14,6 +14,7 @@
   <build_depend>message_generation</build_depend>
   <build_depend>eigen</build_depend>
   <build_depend>geographiclib</build_depend>
+  <build_depend>yaml-cpp</build_depend>
   <build_export_depend>eigen</build_export_depend>
 
   <depend>roscpp</depend>

@@ -1,0 +1,15 @@
+# Offline replay (src/replay): dkff_replay reads a bag with the rosbag C++ API and runs it through the same
+# LocalizerCore as the nodelet. Included by CMakeLists.txt after cmake/ros.cmake. Needs yaml-cpp
+# (Debian: libyaml-cpp-dev) to read the node's YAML configs.
+if(NOT TARGET ${PROJECT_NAME}_ros)
+  return()  # the ROS layer is not in this tree
+endif()
+find_package(yaml-cpp REQUIRED)
+
+add_executable(dkff_replay
+  ${CMAKE_CURRENT_LIST_DIR}/../src/replay/replay_main.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/../src/replay/bag_replay.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/../src/replay/yaml_params.cpp)
+target_link_libraries(dkff_replay ${PROJECT_NAME}_ros ${catkin_LIBRARIES} yaml-cpp)
+add_dependencies(dkff_replay ${PROJECT_NAME}_generate_messages_cpp)
+install(TARGETS dkff_replay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -1,0 +1,267 @@
+#include "bag_replay.h"
+
+#include <dkff_localization/ImageLineArray.h>
+#include <dkff_localization/ImagePointArray.h>
+#include <dkff_localization/PointDetectionArray.h>
+#include <dkff_localization/RoadHeight.h>
+#include <dkff_localization/SteeringAngle.h>
+#include <nav_msgs/Odometry.h>
+#include <rosbag/view.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/NavSatFix.h>
+#include <tf2_msgs/TFMessage.h>
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace dkff_localization {
+namespace replay {
+
+namespace {
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+/// Adds the thread CPU time of its scope to `total`.
+class CpuTimer {
+ public:
+  explicit CpuTimer(double& total) : total_(total), start_(threadCpuSeconds()) {}
+  ~CpuTimer() { total_ += threadCpuSeconds() - start_; }
+
+ private:
+  double& total_;
+  double start_;
+};
+
+double yawOf(const geometry_msgs::Quaternion& q) {
+  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+}
+
+const char* kHdMapType = "dkff_localization/HdMap";
+
+}  // namespace
+
+std::string normalizeTopic(const std::string& topic) {
+  std::size_t i = 0;
+  while (i < topic.size() && topic[i] == '/') ++i;
+  return topic.substr(i);
+}
+
+BagReplay::BagReplay(const LocalizerParams& params, ReplayOptions options)
+    : params_(params), options_(std::move(options)) {}
+
+BagReplay::~BagReplay() {
+  if (estimate_csv_ != nullptr) std::fclose(estimate_csv_);
+  if (status_csv_ != nullptr) std::fclose(status_csv_);
+  if (writing_bag_) out_.close();
+}
+
+std::optional<HdMap> BagReplay::readMap(const std::string& path) const {
+  rosbag::Bag bag(path, rosbag::bagmode::Read);
+  rosbag::View view(bag);
+  for (const rosbag::MessageInstance& m : view) {
+    if (m.getDataType() != kHdMapType) continue;
+    if (HdMap::ConstPtr map = m.instantiate<HdMap>()) return *map;
+  }
+  return std::nullopt;
+}
+
+ReplayResult BagReplay::run() {
+  const auto wall_start = std::chrono::steady_clock::now();
+  rosbag::Bag bag(options_.input_bag, rosbag::bagmode::Read);
+  rosbag::View view(bag);
+  if (view.size() == 0) throw std::runtime_error(options_.input_bag + ": the bag has no messages");
+  const double t_begin = view.getBeginTime().toSec(), t_end = view.getEndTime().toSec();
+  result_.bag_duration_s = t_end - t_begin;
+
+  // The whole bag fits in the TF cache: a message may look up any transform of its time.
+  tf_ = std::make_shared<tf2::BufferCore>(ros::Duration(result_.bag_duration_s + 60.0));
+  core_ = std::make_unique<LocalizerCore>(params_, tf_,
+                                          [](LocalizerCore::LogLevel level, const std::string& text) {
+                                            if (level != LocalizerCore::LogLevel::kInfo)
+                                              std::fprintf(stderr, "dkff_replay: %s\n", text.c_str());
+                                          });
+
+  if (!options_.map_bag.empty()) {
+    std::optional<HdMap> map = readMap(options_.map_bag);
+    if (!map) throw std::runtime_error(options_.map_bag + ": no " + std::string(kHdMapType) + " message");
+    core_->setMap(*map);
+    result_.had_map = true;
+  }
+  if (!options_.output_bag.empty()) {
+    out_.open(options_.output_bag, rosbag::bagmode::Write);
+    writing_bag_ = true;
+  }
+  if (!options_.estimate_csv.empty()) {
+    estimate_csv_ = std::fopen(options_.estimate_csv.c_str(), "w");
+    if (estimate_csv_ == nullptr) throw std::runtime_error(options_.estimate_csv + ": cannot write");
+    std::fprintf(estimate_csv_, "stamp_s,x_m,y_m,z_m,yaw_rad");
+    for (int r = 0; r < 6; ++r) {
+      for (int c = 0; c < 6; ++c) std::fprintf(estimate_csv_, ",cov_%d%d", r, c);
+    }
+    std::fprintf(estimate_csv_, "\n");
+  }
+  if (!options_.status_csv.empty()) {
+    status_csv_ = std::fopen(options_.status_csv.c_str(), "w");
+    if (status_csv_ == nullptr) throw std::runtime_error(options_.status_csv + ": cannot write");
+    std::fprintf(
+        status_csv_,
+        "stamp_s,name,type,used,rejected_gate,rejected_invalid,dropped_late,nis,nis_average,consistency,"
+        "excluded\n");
+  }
+
+  const double period_s = 1.0 / params_.frequency_hz;
+  double next_tick_s = std::ceil(t_begin / period_s) * period_s;
+  for (const rosbag::MessageInstance& m : view) {
+    const double t = m.getTime().toSec();
+    while (next_tick_s <= t) {
+      emitOutputs(next_tick_s);
+      next_tick_s += period_s;
+    }
+    onMessage(m, t);
+  }
+  emitOutputs(std::max(t_end, next_tick_s - period_s));
+  result_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return result_;
+}
+
+void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
+  const std::string topic = normalizeTopic(m.getTopic());
+  if (topic == "tf" || topic == "tf_static") {
+    if (tf2_msgs::TFMessage::ConstPtr tf = m.instantiate<tf2_msgs::TFMessage>()) {
+      for (const auto& t : tf->transforms) {
+        try {
+          tf_->setTransform(t, "bag", topic == "tf_static");
+        } catch (const std::exception&) {
+          // A malformed transform (NaN, empty frame) is skipped, as the node's listener would.
+        }
+      }
+    }
+  } else if (m.getDataType() == kHdMapType && options_.map_bag.empty()) {
+    if (HdMap::ConstPtr map = m.instantiate<HdMap>()) {
+      CpuTimer timer(result_.core_s);
+      core_->setMap(*map);
+      result_.had_map = true;
+    }
+  }
+  for (std::size_t i = 0; i < params_.inputs.size(); ++i) {
+    const InputParams& in = params_.inputs[i];
+    if (!in.camera_info_topic.empty() && normalizeTopic(in.camera_info_topic) == topic) {
+      if (auto msg = m.instantiate<sensor_msgs::CameraInfo>()) {
+        CpuTimer timer(result_.core_s);
+        core_->addCameraInfo(i, *msg);
+      }
+    }
+    if (normalizeTopic(in.topic) != topic) continue;
+    CpuTimer timer(result_.core_s);
+    bool used = true;
+    switch (in.type) {
+      case InputType::kGps:
+        if (auto msg = m.instantiate<sensor_msgs::NavSatFix>())
+          core_->addGps(i, *msg, now_s);
+        else
+          used = false;
+        break;
+      case InputType::kOdometry:
+        if (auto msg = m.instantiate<nav_msgs::Odometry>())
+          core_->addOdometry(i, *msg, now_s);
+        else
+          used = false;
+        break;
+      case InputType::kImu:
+        if (auto msg = m.instantiate<sensor_msgs::Imu>())
+          core_->addImu(i, *msg, now_s);
+        else
+          used = false;
+        break;
+      case InputType::kSteering:
+        if (auto msg = m.instantiate<SteeringAngle>())
+          core_->addSteering(i, *msg, now_s);
+        else
+          used = false;
+        break;
+      case InputType::kRoadHeight:
+        if (auto msg = m.instantiate<RoadHeight>())
+          core_->addRoadHeight(i, *msg, now_s);
+        else
+          used = false;
+        break;
+      case InputType::kPoints3d:
+        if (auto msg = m.instantiate<PointDetectionArray>())
+          core_->addPointDetections(i, *msg, now_s);
+        else
+          used = false;
+        break;
+      case InputType::kCameraPoints:
+        if (auto msg = m.instantiate<ImagePointArray>())
+          core_->addCameraPoints(i, *msg, now_s);
+        else
+          used = false;
+        break;
+      case InputType::kCameraLines:
+        if (auto msg = m.instantiate<ImageLineArray>())
+          core_->addCameraLines(i, *msg, now_s);
+        else
+          used = false;
+        break;
+    }
+    if (used) {
+      ++result_.messages;
+    } else {
+      std::fprintf(stderr, "dkff_replay: %s is %s, not the type input '%s' expects; skipped\n",
+                   m.getTopic().c_str(), m.getDataType().c_str(), in.name.c_str());
+    }
+  }
+  if (writing_bag_) {
+    for (const auto& copy : options_.copy_topics) {
+      if (normalizeTopic(copy) == topic) out_.write(m.getTopic(), m.getTime(), m);
+    }
+  }
+}
+
+void BagReplay::emitOutputs(double t_s) {
+  nav_msgs::Odometry odom;
+  LocalFilterStatusArray status;
+  ros::Time stamp;
+  stamp.fromSec(t_s);
+  bool have_estimate = false;
+  {
+    CpuTimer timer(result_.core_s);
+    core_->update(t_s);
+    status = core_->filterStatus(stamp);
+    have_estimate = core_->odometry(t_s, odom);
+  }
+  if (writing_bag_) {
+    out_.write("/" + normalizeTopic(options_.node_name) + "/local_filters", stamp, status);
+    if (have_estimate) out_.write("/odometry/filtered", stamp, odom);
+  }
+  if (status_csv_ != nullptr && t_s >= next_status_s_) {
+    next_status_s_ = t_s + options_.status_period_s;
+    for (const auto& f : status.filters) {
+      std::fprintf(status_csv_, "%.9f,%s,%s,%llu,%llu,%llu,%llu,%.6g,%.6g,%.6g,%d\n", t_s, f.name.c_str(),
+                   f.type.c_str(), static_cast<unsigned long long>(f.used),
+                   static_cast<unsigned long long>(f.rejected_gate),
+                   static_cast<unsigned long long>(f.rejected_invalid),
+                   static_cast<unsigned long long>(f.dropped_late), f.nis, f.nis_average, f.consistency,
+                   f.excluded ? 1 : 0);
+    }
+  }
+  if (!have_estimate) return;
+  ++result_.estimates;
+  if (estimate_csv_ != nullptr) {
+    const auto& p = odom.pose.pose.position;
+    std::fprintf(estimate_csv_, "%.9f,%.6f,%.6f,%.6f,%.9f", odom.header.stamp.toSec(), p.x, p.y, p.z,
+                 yawOf(odom.pose.pose.orientation));
+    for (double c : odom.pose.covariance) std::fprintf(estimate_csv_, ",%.9g", c);
+    std::fprintf(estimate_csv_, "\n");
+  }
+}
+
+}  // namespace replay
+}  // namespace dkff_localization

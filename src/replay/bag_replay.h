@@ -1,0 +1,72 @@
+// Offline replay of a bag through LocalizerCore (the code the nodelet runs), as fast as the CPU allows: the
+// bag's messages in record-time order; TF from /tf and /tf_static into a tf2 buffer; the HdMap from the `map`
+// topic (of this bag or of a separate map bag); outputs at the configured `frequency` of bag time, exactly
+// as the node's timer would produce them.
+#pragma once
+
+#include <dkff_localization/HdMap.h>
+#include <rosbag/bag.h>
+#include <tf2/buffer_core.h>
+
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dkff_localization/ros/localizer_core.h"
+
+namespace dkff_localization {
+namespace replay {
+
+struct ReplayOptions {
+  std::string input_bag;
+  std::string map_bag;       ///< optional: take the HdMap from here instead of input_bag
+  std::string output_bag;    ///< optional: odometry/filtered, ~local_filters and copied topics
+  std::string estimate_csv;  ///< optional: evaluation/recorder.py CSV (stamp, x, y, z, yaw, cov)
+  std::string status_csv;    ///< optional: local filter statuses at status_period_s
+  std::string node_name = "dkff_localization";  ///< namespace of ~local_filters in the output bag
+  std::vector<std::string> copy_topics = {"ground_truth/odom", "gps/fix", "map"};
+  double status_period_s = 1.0;  ///< [s] bag time between rows of status_csv
+};
+
+struct ReplayResult {
+  double bag_duration_s = 0.0;  ///< [s] record time from the first to the last message
+  double wall_s = 0.0;          ///< [s] whole replay, bag reading and writing included
+  double core_s = 0.0;          ///< [s] CPU spent inside LocalizerCore (messages, update, outputs)
+  std::size_t messages = 0;     ///< input messages given to the localizer
+  std::size_t estimates = 0;    ///< odometry/filtered outputs
+  bool had_map = false;
+};
+
+class BagReplay {
+ public:
+  /// Throws ParameterError for bad parameters, rosbag::BagException for unreadable bags.
+  BagReplay(const LocalizerParams& params, ReplayOptions options);
+  ~BagReplay();
+
+  ReplayResult run();
+
+ private:
+  void onMessage(const rosbag::MessageInstance& m, double now_s);
+  void emitOutputs(double t_s);
+  void writeStatusCsv(double t_s);
+  std::optional<HdMap> readMap(const std::string& path) const;
+
+  LocalizerParams params_;
+  ReplayOptions options_;
+  std::shared_ptr<tf2::BufferCore> tf_;
+  std::unique_ptr<LocalizerCore> core_;
+  rosbag::Bag out_;
+  bool writing_bag_ = false;
+  std::FILE* estimate_csv_ = nullptr;
+  std::FILE* status_csv_ = nullptr;
+  double next_status_s_ = -1.0;
+  ReplayResult result_;
+};
+
+/// Topic names compare without their leading '/' (rosbag record keeps root-relative names as '/name').
+std::string normalizeTopic(const std::string& topic);
+
+}  // namespace replay
+}  // namespace dkff_localization
