@@ -48,6 +48,8 @@ endif()
 
 catkin_install_python(PROGRAMS nodes/map_server scripts/benchmark_map_region
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/evaluate scripts/run_demo nodes/viz_helper
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS nodes/simulator scripts/make_demo_town DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY maps DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_core

@@ -53,9 +53,9 @@ benchmark: build
 	$(CATKIN_MAKE) dkff_core_benchmark
 	$(WS)/devel/lib/dkff_localization/dkff_core_benchmark --benchmark_min_time=0.2
 
+# A minute of simulated driving on the demo town, headless; summary printed, plots in .build/demo_output.
 demo: build
-	@echo "The simulated demo is not built yet: running the core benchmark instead."
-	$(MAKE) --no-print-directory benchmark
+	$(SOURCE_WS) && $(WS)/devel/lib/dkff_localization/run_demo --out $(BUILD)/demo_output $(DEMO_ARGS)
 
 clean:
 	rm -rf $(BUILD)

@@ -152,3 +152,15 @@ def test_nees_of_a_2d_filter_uses_the_horizontal_position_only():
     e = gaussian_run(np.random.default_rng(9), 1000, reported_scale=1.0, model_z=False)
     assert e.position_nees_dof == 2
     assert nees_stats(e.position_nees, 2, probability=0.999).consistent
+
+
+def test_skipping_the_initial_convergence_leaves_those_samples_out():
+    truth = diagonal_truth()
+    stamps = np.arange(0.0, 10.0, 0.5)
+    est = offset_estimate(np.pi / 4, 0.0, 0.0, stamps)
+    est.position_m[stamps < 2.0, 0] += 3.0      # a converging start
+    e = evaluate_trajectories(est, truth)
+    assert summarize(e).errors["horizontal"].max_abs == pytest.approx(3.0)
+    late = e.since(2.0)
+    assert late.stamps_s[0] == pytest.approx(2.0) and len(late.pose_nees) == len(late.stamps_s)
+    assert summarize(late).errors["horizontal"].max_abs == pytest.approx(0.0, abs=1e-9)

@@ -94,6 +94,15 @@ def test_bag_is_read_with_optional_topics(tmp_path):
         recorder.read_bag(tmp_path / "missing.bag")
 
 
+def test_topic_names_resolve_with_or_without_namespace_and_slash():
+    available = {"/ground_truth/odom": 0, "odometry/filtered": 0, "/car1/gps/fix": 0, "/car2/gps/fix": 0}
+    assert recorder.resolve_topic(available, "ground_truth/odom") == "/ground_truth/odom"
+    assert recorder.resolve_topic(available, "/odometry/filtered") == "odometry/filtered"
+    assert recorder.resolve_topic(available, "car1/gps/fix") == "/car1/gps/fix"
+    with pytest.raises(EvaluationError, match="ambiguous"):
+        recorder.resolve_topic(available, "gps/fix")
+
+
 def test_gps_fix_is_projected_like_the_map():
     pytest.importorskip("lanelet2")
     # 0.001 deg of latitude north of the origin is about 111.2 m north in UTM (grid convergence is small).

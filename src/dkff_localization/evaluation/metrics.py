@@ -38,6 +38,14 @@ class ErrorSeries:
     def horizontal_m(self):
         return np.hypot(self.lateral_m, self.longitudinal_m)
 
+    def since(self, skip_s: float) -> "ErrorSeries":
+        """The samples from skip_s after the first one on, e.g. to leave the initial convergence out."""
+        if len(self.stamps_s) == 0 or skip_s <= 0.0:
+            return self
+        keep = self.stamps_s >= self.stamps_s[0] + skip_s
+        fields = {k: (v[keep] if isinstance(v, np.ndarray) else v) for k, v in vars(self).items()}
+        return ErrorSeries(**fields)
+
 
 def _sigma(variance):
     v = np.asarray(variance, dtype=float)

@@ -49,9 +49,12 @@ def plot_trajectory(path, truth: Trajectory, estimate: Trajectory, map_polylines
     _save(fig, path)
 
 
-def plot_errors(path, errors: ErrorSeries, title: str = "Estimation error"):
-    """One panel per error with the +-3 sigma band of the estimate's own covariance (absent when unknown)."""
+def plot_errors(path, errors: ErrorSeries, title: str = "Estimation error", skip_s: float = 0.0):
+    """One panel per error with the +-3 sigma band of the estimate's own covariance (absent when unknown).
+    The first skip_s seconds (initial convergence, left out of the statistics) are shaded, and the y range
+    is set by the rest, so that the steady state stays readable; the transient may run off the scale."""
     t = errors.stamps_s - errors.stamps_s[0]
+    counted = t >= skip_s
     panels = [("lateral [m]", errors.lateral_m, errors.sigma_lateral_m, 1.0),
               ("longitudinal [m]", errors.longitudinal_m, errors.sigma_longitudinal_m, 1.0),
               ("vertical [m]", errors.vertical_m, errors.sigma_vertical_m, 1.0),
@@ -59,15 +62,19 @@ def plot_errors(path, errors: ErrorSeries, title: str = "Estimation error"):
     fig = Figure(figsize=(9.0, 9.0))
     axes = fig.subplots(len(panels), 1, sharex=True)
     for ax, (label, e, sigma, scale) in zip(axes, panels):
-        ax.plot(t, e * scale, color=ESTIMATE_COLOUR, lw=1.0, label="error")
-        bound = 3.0 * sigma * scale
+        e, bound = e * scale, 3.0 * sigma * scale
+        ax.plot(t, e, color=ESTIMATE_COLOUR, lw=1.0, label="error")
+        extent = [np.nanmax(np.abs(e[counted]))] if np.any(counted) else []
         if np.any(np.isfinite(bound)):
             ax.plot(t, bound, color=BOUND_COLOUR, lw=0.8, ls="--", label="3 sigma")
             ax.plot(t, -bound, color=BOUND_COLOUR, lw=0.8, ls="--")
-            finite = bound[np.isfinite(bound)]
-            # Keep the error readable when the first, uninitialized sigmas are huge.
-            limit = max(np.percentile(finite, 95), np.nanmax(np.abs(e * scale)), 1e-3) * 1.1
-            ax.set_ylim(-limit, limit)
+            finite = bound[counted & np.isfinite(bound)]
+            if len(finite):
+                extent.append(np.percentile(finite, 95))    # ignore a few huge, uninitialized sigmas
+        if skip_s > 0.0:
+            ax.axvspan(t[0], min(skip_s, t[-1]), color="0.85", label="left out of the statistics")
+        limit = max(extent + [1e-3]) * 1.2
+        ax.set_ylim(-limit, limit)
         ax.axhline(0.0, color="0.5", lw=0.5)
         ax.set_ylabel(label)
         ax.grid(True, lw=0.3)

@@ -117,11 +117,13 @@ def project_to_map(fixes: GpsFixes, projection: str, origin) -> np.ndarray:
 
 
 def resolve_topic(available, wanted: str, path="bag") -> str:
-    """Accepts 'odometry/filtered', '/odometry/filtered', or a unique namespaced '/ns/odometry/filtered'."""
-    name = "/" + wanted.strip("/")
-    if name in available:
-        return name
-    matches = sorted(t for t in available if t.endswith(name))
+    """Accepts 'odometry/filtered' or '/odometry/filtered' for either spelling in the bag (rosbag record keeps
+    relative names as given), or a unique namespaced '/ns/odometry/filtered'."""
+    name = wanted.strip("/")
+    exact = [t for t in available if t.strip("/") == name]
+    if exact:
+        return exact[0]
+    matches = sorted(t for t in available if t.strip("/").endswith("/" + name))
     if len(matches) == 1:
         return matches[0]
     if matches:

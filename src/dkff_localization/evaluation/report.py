@@ -59,9 +59,13 @@ def _finite_json(value):
 
 
 def run(data: BagData, out_dir: str, title: str = "Estimation error", map_file: Optional[str] = None,
-        max_gap_s: float = 0.5, probability: float = 0.95, log=sys.stdout) -> Report:
+        max_gap_s: float = 0.5, probability: float = 0.95, skip_s: float = 0.0, log=sys.stdout) -> Report:
+    """skip_s: statistics leave out the first skip_s seconds of the estimate (the plots show everything)."""
     errors = evaluate_trajectories(data.estimate, data.truth, max_gap_s)
-    summary = summarize(errors, probability)
+    counted = errors.since(skip_s)
+    if len(counted.stamps_s) == 0:
+        raise EvaluationError("no estimate is left after skipping the first %g s" % skip_s)
+    summary = summarize(counted, probability)
     os.makedirs(out_dir, exist_ok=True)
     polylines, projection, origin = [], None, None
     if data.map_outline is not None:
@@ -78,15 +82,18 @@ def run(data: BagData, out_dir: str, title: str = "Estimation error", map_file: 
     files = [os.path.join(out_dir, n) for n in ("trajectory.png", "errors.png", "nees.png", "summary.json",
                                                  "errors.csv")]
     plots.plot_trajectory(files[0], data.truth, data.estimate, polylines, gps_xy)
-    plots.plot_errors(files[1], errors, title)
+    plots.plot_errors(files[1], errors, title, skip_s)
     pn = summary.position_nees
     plots.plot_nees(files[2], errors, pn.sample_low, pn.sample_high,
                     (pn.band_low, pn.band_high) if pn.count else None)
     record = summary.as_dict()
+    record["skipped_s"] = skip_s
     record["local_filters"] = data.local_filters
     with open(files[3], "w") as f:
         json.dump(_finite_json(record), f, indent=2)
     write_errors_csv(files[4], errors)
+    if skip_s > 0.0:
+        print("statistics from %g s after the first estimate on (initial convergence left out)" % skip_s, file=log)
     print(format_summary(summary), file=log)
     if data.local_filters:
         print("local filters (last status): " + "; ".join(

@@ -9,7 +9,7 @@ from nav_msgs.msg import Path
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker
 
-GPS_COLOUR = ColorRGBA(1.0, 0.55, 0.0, 1.0)          # orange
+GPS_COLOUR = ColorRGBA(0.7, 0.5, 1.0, 1.0)           # violet (orange is the estimate, green the truth)
 LIDAR_COLOUR = ColorRGBA(0.0, 1.0, 1.0, 1.0)          # cyan
 CAMERA_COLOUR = ColorRGBA(1.0, 0.0, 1.0, 1.0)         # magenta: map elements seen by the camera
 
@@ -48,9 +48,10 @@ def point_detections_marker(msg, scale_m=0.5):
     return m
 
 
-def seen_map_elements_marker(map_msg, polyline_ids, landmark_ids, stamp, width_m=0.4):
+def seen_map_elements_marker(map_msg, polyline_ids, landmark_ids, stamp, width_m=0.06):
     """The map polylines (camera lane lines) and landmarks (camera points) that carry a detection's map_id:
-    a camera measures pixels, so the association is what can be shown in 3D. Detections without map_id
+    a camera measures pixels, so the association is what can be shown in 3D. Drawn thinner than a lane
+    marking (0.15 m) so that the map stays visible around it. Detections without map_id
     (0) have nothing to show."""
     m = _marker(map_msg.header.frame_id or "map", stamp, "camera_detections", Marker.LINE_LIST, width_m,
                 CAMERA_COLOUR)
