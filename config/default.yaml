@@ -1,0 +1,103 @@
+# dkff_localization: every parameter of the localizer node/nodelet with its meaning, unit and default.
+# launch/localization.launch loads this file first and the chosen sensor-set config (e.g. gps_odom_imu.yaml)
+# over it: maps merge key by key, the `inputs` list is replaced as a whole. A missing required key or a
+# nonsensical value stops the node at startup with a message that names the key (docs/NODE.md).
+
+model: 3d                   # 3d: Filter3D, 13 states with climb angle and vertical clothoid (paper eq 1-5);
+                            # 2d: Filter2D, 7 states, flat road (eq 6-8). [default 3d]
+vehicle_profile: auto       # car: bicycle constraint yaw_rate = v tan(phi) / L (eq 1); skid: yaw rate free (a
+                            # skid-steer robot turns on the spot); auto: car when a steering input exists. [default auto]
+frequency: 30.0             # [Hz] rate of odometry/filtered, TF and ~local_filters, in (0.1, 1000]. [default 30.0]
+map_frame: map              # frame of the estimate and of the HD map. [default map]
+odom_frame: odom            # TF map -> odom is published when base_link's parent is this frame, else
+                            # map -> base_link; empty = always map -> base_link. [default odom]
+base_frame: base_link       # the vehicle frame (on the ground under the rear axle). [default base_link]
+publish_tf: true            # publish the map -> odom (or map -> base_link) transform. [default true]
+out_of_order_window: 0.5    # [s] measurements up to this much older than the filter time are fused exactly
+                            # (re-filtering from a saved state); older ones are dropped and counted. [default 0.5]
+transform_timeout: 0.2      # [s] a message whose sensor transform is missing waits this long for it, then it
+                            # is dropped with a warning; must be <= out_of_order_window. [default 0.2]
+time_jump_threshold: 1.0    # [s] the ROS clock going back by more than this resets the filter (bag loop). [default 1.0]
+diagnostics_window: 5.0     # [s] window of the per-input message rate in /diagnostics. [default 5.0]
+unmodelled_variance: 0.01   # variance reported in odometry/filtered for components the model lacks (roll;
+                            # z and pitch in 2d; their rates) [m^2, rad^2, (m/s)^2, (rad/s)^2]. [default 0.01]
+
+motion:                     # process model (docs/MODEL.md); spectral densities of white noise
+  wheelbase: 2.7            # [m] L of the bicycle model (car profile). [default 2.7]
+  accel_psd: 1.0            # [m^2/s^3] forward acceleration. [default 1.0]
+  side_slip_psd: 0.01       # [m^2/s^3] body-lateral and body-vertical acceleration. [default 0.01]
+  side_slip_time_constant: 0.5   # [s] the lateral/vertical body velocity relaxes to 0 with this. [default 0.5]
+  yaw_accel_psd: 0.1        # [rad^2/s^3] skid: yaw acceleration (yaw-rate random walk). [default 0.1]
+  yaw_slip_psd: 0.01        # [rad^2/s^3] car: deviation of the yaw rate from the bicycle rate. [default 0.01]
+  yaw_slip_time_constant: 0.3    # [s] car: that deviation relaxes to 0 with this. [default 0.3]
+  steering_rate_psd: 0.01   # [rad^2/s] steering rate dphi/dt. [default 0.01]
+  pitch_accel_psd: 0.0001   # [rad^2/s^3] 3d: deviation of the pitch rate from c0 v (eq 4). [default 0.0001]
+  pitch_time_constant: 0.5  # [s] 3d: that deviation relaxes to 0 with this. [default 0.5]
+  c1_psd: 1.0e-10           # [1/(m^4 s)] 3d: dc1/dt of the vertical clothoid (eq 3). [default 1e-10]
+  max_step: 0.05            # [s] longer predictions are integrated in sub-steps of this. [default 0.05]
+  max_climb_angle: 0.6      # [rad] |alpha| is clamped to this. [default 0.6]
+  max_steering_angle: 1.2   # [rad] |phi| is clamped to this. [default 1.2]
+
+initialization:
+  mode: gps                 # gps: start at the first GPS fixes, heading from the direction of motion;
+                            # pose: start at `pose` with the first measurement (GPS-free vehicles).
+                            # initialpose / ~set_pose re-initialize in both modes. [default gps]
+  pose: [0.0, 0.0, 0.0, 0.0]     # pose mode: [x [m], y [m], z [m], yaw [rad]] in map_frame. [default zeros]
+  heading_from_imu: ""      # name of an imu input whose first orientation gives the initial yaw (and climb
+                            # angle), e.g. an IMU with a magnetometer; "" = yaw from pose / the GPS track. [default ""]
+  heading_distance: 3.0     # [m] gps mode: the antenna must move this far to derive the heading. [default 3.0]
+  max_heading_time: 30.0    # [s] gps mode: fixes older than this are forgotten (vehicle standing). [default 30.0]
+  position_stddev: 1.0      # [m] initial position stddev where the source gives none. [default 1.0]
+  yaw_stddev: 0.1           # [rad] initial yaw stddev (pose mode, set_pose without covariance). [default 0.1]
+  velocity_stddev: 1.0      # [m/s] [default 1.0]
+  yaw_rate_stddev: 0.2      # [rad/s] [default 0.2]
+  alpha_stddev: 0.05        # [rad] climb angle. [default 0.05]
+  alpha_rate_stddev: 0.02   # [rad/s] [default 0.02]
+  phi_stddev: 0.1           # [rad] steering angle. [default 0.1]
+  c0_stddev: 0.001          # [1/m] vertical curvature. [default 0.001]
+  c1_stddev: 0.0001         # [1/m^2] its rate of change. [default 0.0001]
+
+map:
+  source: topic             # topic: the latched `map` (HdMap); service: regions from `get_map_region` around
+                            # the estimate; none: no map (GPS/odometry/IMU only). The localizer works without
+                            # a map and uses it as soon as it appears. [default topic]
+  region_radius: 300.0      # [m] service: radius of each requested region. [default 300.0]
+  refresh_distance: 100.0   # [m] service: request a new region after moving this far (< region_radius). [default 100.0]
+  request_period: 1.0       # [s] service: how often the need for a new region is checked. [default 1.0]
+
+# GPS projection when the map does not give one (no map, or an HdMap without projection). Omit the block to
+# wait for the map's. The map's own projection and origin always win.
+# gps_origin: {projection: utm, latitude: 49.0, longitude: 8.4, altitude: 0.0}   # [-, deg, deg, m]
+
+# One local filter per entry. Common keys:
+#   name (required, unique), type (required: gps | odometry | imu | steering | road_height | points3d |
+#   camera_points | camera_lines), topic (required), queue_size [msgs, default 50],
+#   gate_probability: chi-square quantile of the Mahalanobis gate in [0, 1), 0 disables [default 0.999],
+#   max_iterations: iterated linearization steps [1..20, default 1],
+#   fault_exclusion: exclude the filter while inconsistent with the master [default true],
+#   consistency_probability [default 0.999], exclusion_time [s, 2.0], readmission_time [s, 2.0], nis_window [s, 5.0].
+# Per type (defaults in brackets):
+#   gps:      use_altitude [true in 3d, must be false in 2d], position_variance [m^2, 25.0: when the fix's
+#             covariance_type is UNKNOWN]
+#   odometry: use_speed [true], use_yaw_rate [true], use_lateral_velocity [false], speed_variance [(m/s)^2, 0.01],
+#             yaw_rate_variance [(rad/s)^2, 0.001], lateral_velocity_variance [(m/s)^2, 0.01]
+#             (variances used where the twist covariance is zero = unknown)
+#   imu:      use_yaw_rate [true], use_pitch_rate [true in 3d], use_longitudinal_accel [false], gravity [m/s^2,
+#             9.80665], yaw_rate_variance [0.001], pitch_rate_variance [0.001], accel_variance [(m/s^2)^2, 0.05]
+#             (where the covariance is zero), unmodelled_accel_variance [(m/s^2)^2, 0.5: the vehicle's own
+#             acceleration, which no state holds, added to the specific-force variance]
+#   steering, road_height: no options (variances from the message; road_height needs model 3d)
+#   points3d: max_range [m, 60.0: landmarks this close to the sensor are association candidates when
+#             map_id = 0], max_candidates [30]
+#   camera_points, camera_lines: camera_info_topic (required), min_depth [m, 0.5], max_range [m, 60.0],
+#             max_candidates [30]; camera_lines also polyline_types [list, []: all types]
+inputs:
+  - name: gps
+    type: gps
+    topic: gps/fix
+  - name: wheel_odometry
+    type: odometry
+    topic: wheel/odom
+  - name: imu
+    type: imu
+    topic: imu/data

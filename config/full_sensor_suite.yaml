@@ -1,0 +1,45 @@
+# Every input type with the scenario simulator's topics (nodes/simulator, config/simulator.yaml): GPS, wheel
+# odometry, IMU, steering (car profile), road height, lidar landmarks, camera landmarks and lane lines.
+# Loaded over config/default.yaml; every key is documented there.
+model: 3d
+vehicle_profile: car
+motion:
+  wheelbase: 2.8            # [m] the simulated vehicle's
+initialization:
+  mode: gps
+map:
+  source: topic             # the map server's latched `map`
+inputs:
+  - name: gps
+    type: gps
+    topic: gps/fix
+  - name: wheel_odometry
+    type: odometry
+    topic: wheel/odom
+    use_lateral_velocity: true
+  - name: imu
+    type: imu
+    topic: imu/data
+    use_longitudinal_accel: true
+  - name: steering
+    type: steering
+    topic: vehicle/steering_angle
+  - name: road_height
+    type: road_height
+    topic: road_height
+  - name: lidar_landmarks
+    type: points3d
+    topic: lidar/landmarks
+    max_range: 60.0
+  - name: camera_landmarks
+    type: camera_points
+    topic: camera/landmarks
+    camera_info_topic: camera/camera_info
+    max_range: 90.0
+  - name: camera_lane_lines
+    type: camera_lines
+    topic: camera/lane_lines
+    camera_info_topic: camera/camera_info
+    max_range: 50.0
+    polyline_types: [line_thin, line_thick, stop_line]
+    max_iterations: 2       # iterate the linearization: the line model is strongly non-linear in yaw

@@ -1,0 +1,25 @@
+# GPS + wheel odometry + IMU (no map needed): loaded over config/default.yaml; every key is documented there.
+# Topic names are the simulator's (common relative names); remap them in the launch file for a vehicle.
+model: 3d
+vehicle_profile: auto       # no steering input: skid profile (yaw rate from odometry and IMU)
+initialization:
+  mode: gps
+map:
+  source: none
+inputs:
+  - name: gps
+    type: gps
+    topic: gps/fix
+    position_variance: 1.0  # [m^2] only used when the fix has no covariance
+  - name: wheel_odometry
+    type: odometry
+    topic: wheel/odom
+    use_speed: true
+    use_yaw_rate: true
+    use_lateral_velocity: true   # a car does not slide sideways: lateral speed 0
+  - name: imu
+    type: imu
+    topic: imu/data
+    use_yaw_rate: true
+    use_pitch_rate: true
+    use_longitudinal_accel: true  # gravity component: observes the climb angle

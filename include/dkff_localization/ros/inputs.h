@@ -1,0 +1,92 @@
+// Message -> core::Measurement converters, one source file per input type (src/ros/*_input.cpp). Each
+// validates its message (NaN/Inf, covariance, NO_FIX, frame ids, intrinsics) and builds measurements whose
+// candidate models are either the one map element named by map_id or, for map_id 0, the map elements in
+// sensor range, left to the core's gated nearest-neighbour association. No ROS I/O happens here.
+#pragma once
+
+#include <dkff_localization/ImageLineArray.h>
+#include <dkff_localization/ImagePointArray.h>
+#include <dkff_localization/PointDetectionArray.h>
+#include <dkff_localization/RoadHeight.h>
+#include <dkff_localization/SteeringAngle.h>
+#include <nav_msgs/Odometry.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Imu.h>
+#include <sensor_msgs/NavSatFix.h>
+#include <tf2/buffer_core.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dkff_localization/core/measurement_model.h"
+#include "dkff_localization/core/measurements/camera_projection.h"
+#include "dkff_localization/ros/geodetic.h"
+#include "dkff_localization/ros/map_cache.h"
+#include "dkff_localization/ros/parameters.h"
+
+namespace dkff_localization {
+
+/// Everything a converter needs besides the message.
+struct InputContext {
+  const InputParams* params = nullptr;
+  const tf2::BufferCore* tf = nullptr;
+  std::string base_frame = "base_link";
+  core::StateIndex idx;
+  /// The current fused estimate (candidate search, polyline segment choice); nullptr before initialization.
+  const core::Vector* state = nullptr;
+  MapSnapshotConstPtr map;
+  const GeodeticConverter* geodetic = nullptr;
+  /// Camera inputs: rectified intrinsics from the CameraInfo topic; empty until it arrives.
+  std::optional<core::PinholeIntrinsics> intrinsics;
+};
+
+struct Conversion {
+  enum class Status {
+    kOk,                ///< measurements built (possibly none, e.g. an empty detection array)
+    kInvalid,           ///< the message is unusable: counted as invalid, warned
+    kWaitForTransform,  ///< a sensor transform is not available yet: retry later
+    kNotReady,          ///< the localizer lacks something (map, camera_info, estimate, GPS origin)
+  };
+  Status status = Status::kOk;
+  std::vector<core::Measurement> measurements;
+  std::string problem;     ///< why (kInvalid, kWaitForTransform, kNotReady) or what was skipped (kOk)
+  int rejected_items = 0;  ///< invalid detections dropped from an otherwise usable array
+  double stamp_s = 0.0;
+
+  static Conversion invalid(const std::string& why);
+  static Conversion waitForTransform(const std::string& why);
+  static Conversion notReady(const std::string& why);
+};
+
+/// A GPS fix expressed in the map frame (also used by the initializer).
+struct GpsFixInMap {
+  core::Vector3 antenna_map_m = core::Vector3::Zero();
+  core::Matrix3 covariance_m2 = core::Matrix3::Identity();  ///< in the map frame
+  core::Vector3 lever_arm_m = core::Vector3::Zero();        ///< antenna in base_link (TF base -> fix frame)
+};
+
+/// Validates the fix and converts it; status kOk or the reason it is unusable.
+Conversion gpsFixToMap(const sensor_msgs::NavSatFix& msg, const InputContext& ctx, GpsFixInMap& out);
+
+Conversion convertGps(const sensor_msgs::NavSatFix& msg, const InputContext& ctx);
+Conversion convertOdometry(const nav_msgs::Odometry& msg, const InputContext& ctx);
+Conversion convertImu(const sensor_msgs::Imu& msg, const InputContext& ctx);
+Conversion convertSteering(const SteeringAngle& msg, const InputContext& ctx);
+Conversion convertRoadHeight(const RoadHeight& msg, const InputContext& ctx);
+Conversion convertPointDetections(const PointDetectionArray& msg, const InputContext& ctx);
+Conversion convertCameraPoints(const ImagePointArray& msg, const InputContext& ctx);
+Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx);
+
+/// Attitude of base_link from an IMU orientation (for initialization): yaw and climb angle alpha [rad].
+/// False when the orientation is absent (covariance[0] == -1), not a unit quaternion, or TF is missing.
+bool imuAttitude(const sensor_msgs::Imu& msg, const InputContext& ctx, double& yaw_rad, double& alpha_rad,
+                 std::string* problem);
+
+/// Rectified pinhole intrinsics of a CameraInfo (image_geometry); nullopt with `problem` when unusable
+/// (zero or non-finite focal length, non-finite principal point).
+std::optional<core::PinholeIntrinsics> intrinsicsFromCameraInfo(const sensor_msgs::CameraInfo& msg,
+                                                                std::string* problem);
+
+}  // namespace dkff_localization

@@ -1,0 +1,127 @@
+// The localizer without ROS I/O: owns the core Dkff (one local filter per configured input), turns messages
+// into measurements, orders them in time, initializes, and produces the outputs. It takes messages and a tf2
+// buffer, so the same class serves the nodelet, the standalone node (through Localizer) and an offline bag
+// reader. Not thread-safe: the caller serializes calls.
+#pragma once
+
+#include <dkff_localization/HdMap.h>
+#include <dkff_localization/LocalFilterStatusArray.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <tf2/buffer_core.h>
+
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dkff_localization/core/dkff.h"
+#include "dkff_localization/ros/geodetic.h"
+#include "dkff_localization/ros/initializer.h"
+#include "dkff_localization/ros/inputs.h"
+#include "dkff_localization/ros/map_cache.h"
+#include "dkff_localization/ros/parameters.h"
+
+namespace dkff_localization {
+
+/// Per-input counters beyond the core's LocalFilterStats (for /diagnostics and ~local_filters).
+struct InputStats {
+  std::uint64_t messages = 0;          ///< received
+  std::uint64_t invalid = 0;           ///< messages or detections rejected by validation, or TF never came
+  std::uint64_t not_ready = 0;         ///< skipped: no map / CameraInfo / estimate / GPS origin yet
+  std::uint64_t delayed = 0;           ///< waited for a transform
+  std::deque<double> receive_times_s;  ///< receive times inside the diagnostics window (rate)
+  double last_stamp_s = 0.0;
+  double last_lag_s = 0.0;             ///< receive time - stamp of the last message [s]
+  std::string last_problem;
+};
+
+class LocalizerCore {
+ public:
+  enum class LogLevel { kInfo, kWarn, kError };
+  using LogSink = std::function<void(LogLevel, const std::string&)>;
+
+  /// Throws ParameterError / std::invalid_argument for parameters the core refuses.
+  LocalizerCore(const LocalizerParams& params, std::shared_ptr<const tf2::BufferCore> tf, LogSink log = {});
+  ~LocalizerCore();
+
+  const LocalizerParams& params() const { return params_; }
+  const core::StateIndex& stateIndex() const;
+  std::size_t numInputs() const { return inputs_.size(); }
+  const InputStats& inputStats(std::size_t input) const { return inputs_.at(input).stats; }
+  const core::LocalFilterStats& filterStats(std::size_t input) const;
+  const core::DkffStatistics& dkffStatistics() const;
+
+  // Messages, by input index (the position in params().inputs). now_s: receive time [s] (ROS clock).
+  void addGps(std::size_t input, const sensor_msgs::NavSatFix& msg, double now_s);
+  void addOdometry(std::size_t input, const nav_msgs::Odometry& msg, double now_s);
+  void addImu(std::size_t input, const sensor_msgs::Imu& msg, double now_s);
+  void addSteering(std::size_t input, const SteeringAngle& msg, double now_s);
+  void addRoadHeight(std::size_t input, const RoadHeight& msg, double now_s);
+  void addPointDetections(std::size_t input, const PointDetectionArray& msg, double now_s);
+  void addCameraPoints(std::size_t input, const ImagePointArray& msg, double now_s);
+  void addCameraLines(std::size_t input, const ImageLineArray& msg, double now_s);
+  void addCameraInfo(std::size_t input, const sensor_msgs::CameraInfo& msg);
+
+  /// A whole map (the latched `map` topic) or a region around region_center_m (`get_map_region`).
+  void setMap(const HdMap& msg, const core::Vector3& region_center_m = core::Vector3::Zero());
+  const MapCache& mapCache() const { return map_cache_; }
+
+  /// Re-initializes at a pose (frame: the map frame or empty; stamp 0 = the last update time).
+  bool setPose(const geometry_msgs::PoseWithCovarianceStamped& msg, std::string* problem);
+  /// Forgets the estimate; it starts again as configured (initialization.mode).
+  void reset(const std::string& why);
+
+  /// Retries delayed messages, detects a jump back in time (reset), fuses everything up to now_s.
+  void update(double now_s);
+
+  bool initialized() const;
+  /// The fused estimate predicted to max(t_s, filter time); false before initialization.
+  bool estimate(double t_s, core::Vector& x, core::Matrix& P) const;
+  /// Odometry at max(t_s, filter time); false before initialization.
+  bool odometry(double t_s, nav_msgs::Odometry& out) const;
+  /// ~local_filters content.
+  LocalFilterStatusArray filterStatus(const ros::Time& stamp) const;
+
+ private:
+  using Converter = std::function<Conversion(const InputContext&)>;
+  struct Pending {
+    double stamp_s;
+    double received_s;
+    Converter convert;
+  };
+  struct InputSlot {
+    InputParams params;
+    int filter_id = -1;
+    std::optional<core::PinholeIntrinsics> intrinsics;
+    std::deque<Pending> pending;  ///< waiting for a transform
+    InputStats stats;
+  };
+
+  InputContext context(const InputSlot& slot) const;
+  void received(InputSlot& slot, double stamp_s, double now_s);
+  /// Converts now or, when a transform is missing, keeps a copy and retries at the next update().
+  template <class Msg, class Fn>
+  void submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert);
+  void apply(std::size_t input, Conversion c, double now_s);
+  void maybeInitializeAtPose(double stamp_s);
+  void initialize(const InitialState& s, const std::string& how);
+  void warn(const InputSlot& slot, const std::string& problem, double now_s);
+  void log(LogLevel level, const std::string& text) const;
+
+  LocalizerParams params_;
+  std::shared_ptr<const tf2::BufferCore> tf_;
+  LogSink log_;
+  std::unique_ptr<core::Dkff> dkff_;
+  std::vector<InputSlot> inputs_;
+  Initializer initializer_;
+  GeodeticConverter geodetic_;
+  MapCache map_cache_;
+  double last_now_s_ = -1.0;
+  std::map<std::string, double> last_warning_s_;  ///< throttle per input and problem
+};
+
+}  // namespace dkff_localization

@@ -1,0 +1,120 @@
+// Parameters of the localizer, as structs with their defaults on the fields, loaded and validated in one place
+// (loadLocalizerParams). A missing required key or a nonsensical value throws ParameterError naming the key.
+// Every key is documented in config/default.yaml and docs/NODE.md.
+#pragma once
+
+#include <xmlrpcpp/XmlRpcValue.h>
+
+#include <string>
+#include <vector>
+
+#include "dkff_localization/core/dkff.h"
+#include "dkff_localization/core/motion_params.h"
+#include "dkff_localization/ros/geodetic.h"
+#include "dkff_localization/ros/param_reader.h"
+
+namespace dkff_localization {
+
+enum class InputType { kGps, kOdometry, kImu, kSteering, kRoadHeight, kPoints3d, kCameraPoints, kCameraLines };
+
+/// The `type` string of an input ("gps", "odometry", ...), as in LocalFilterStatus.type.
+const char* inputTypeName(InputType type);
+
+/// One entry of the `inputs` list: one subscription, one local filter.
+struct InputParams {
+  std::string name;
+  InputType type = InputType::kGps;
+  std::string topic;
+  int queue_size = 50;
+  core::LocalFilterConfig filter;  ///< gate_probability, max_iterations, fault exclusion (name = `name`)
+
+  // gps
+  bool use_altitude = true;               ///< fuse the altitude (3d model only)
+  double position_variance_m2 = 25.0;     ///< [m^2] used when the fix's covariance_type is UNKNOWN
+  // odometry
+  bool use_speed = true;
+  bool use_yaw_rate = true;
+  bool use_lateral_velocity = false;      ///< fuse twist.linear.y (0 for a vehicle without side slip)
+  double speed_variance = 0.01;           ///< [(m/s)^2] when the twist covariance is all zero
+  double yaw_rate_variance = 1e-3;        ///< [(rad/s)^2] when the covariance is all zero (odometry and IMU)
+  double lateral_velocity_variance = 0.01;  ///< [(m/s)^2]
+  // imu (use_yaw_rate above also applies)
+  bool use_pitch_rate = false;            ///< 3d model only
+  bool use_longitudinal_accel = false;    ///< specific force along x: observes the climb angle (3d only)
+  double gravity_mps2 = 9.80665;
+  double pitch_rate_variance = 1e-3;      ///< [(rad/s)^2] when the covariance is all zero
+  double accel_variance = 0.05;           ///< [(m/s^2)^2] sensor noise, when the covariance is all zero
+  double unmodelled_accel_variance = 0.5;  ///< [(m/s^2)^2] the vehicle's own acceleration (no state holds it)
+  // steering, road_height: variance from the message
+  // points3d, camera_points, camera_lines
+  std::string camera_info_topic;          ///< camera inputs: required
+  double max_range_m = 60.0;              ///< [m] map elements this close to the sensor are candidates
+  std::vector<std::string> polyline_types;  ///< camera_lines: polyline types to match; empty = all
+  double min_depth_m = 0.5;               ///< [m] camera: points closer in front of the camera are not used
+  int max_candidates = 30;                ///< association candidates per detection (nearest first)
+};
+
+/// How the filter starts (issue 3: first GPS fix with heading from motion, or a configured pose).
+struct InitializationParams {
+  std::string mode = "gps";               ///< "gps", or "pose" (initial_pose at the first measurement)
+  /// "pose" mode: x y z [m] yaw [rad] of base_link in the map frame.
+  std::vector<double> pose = {0.0, 0.0, 0.0, 0.0};
+  /// "pose" mode: name of an IMU input whose first orientation gives yaw (and the climb angle), e.g. an
+  /// IMU with a magnetometer; empty = use pose[3].
+  std::string heading_from_imu;
+  double heading_distance_m = 3.0;        ///< [m] "gps" mode: GPS track length used to derive the heading
+  double max_heading_time_s = 30.0;       ///< [s] "gps" mode: restart the track when it takes longer
+  /// Standard deviations of the initial state (sqrt of the diagonal of the initial covariance).
+  double position_stddev_m = 1.0;         ///< [m] used when the source gives none (pose mode, set_pose)
+  double yaw_stddev_rad = 0.1;            ///< [rad] pose mode / set_pose without covariance
+  double velocity_stddev_mps = 1.0;       ///< [m/s]
+  double yaw_rate_stddev_radps = 0.2;     ///< [rad/s]
+  double alpha_stddev_rad = 0.05;         ///< [rad] climb angle
+  double alpha_rate_stddev_radps = 0.02;  ///< [rad/s]
+  double phi_stddev_rad = 0.1;            ///< [rad] steering angle
+  double c0_stddev_per_m = 1e-3;          ///< [1/m]
+  double c1_stddev_per_m2 = 1e-4;         ///< [1/m^2]
+};
+
+/// Where the HD map comes from.
+struct MapParams {
+  std::string source = "topic";           ///< "topic" (latched `map`), "service" (`get_map_region`), "none"
+  double region_radius_m = 300.0;         ///< [m] service: radius of each requested region
+  double refresh_distance_m = 100.0;      ///< [m] service: request a new region after moving this far
+  double request_period_s = 1.0;          ///< [s] service: how often the need for a new region is checked
+};
+
+struct LocalizerParams {
+  std::string model = "3d";               ///< "2d" (Filter2D, 7 states) or "3d" (Filter3D, 13 states)
+  std::string vehicle_profile = "auto";   ///< "car", "skid", or "auto" (car when a steering input exists)
+  double frequency_hz = 30.0;             ///< [Hz] output rate of odometry/filtered and TF
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";        ///< empty: always publish map -> base_link
+  std::string base_frame = "base_link";
+  bool publish_tf = true;
+  double transform_timeout_s = 0.2;       ///< [s] a message whose sensor TF is missing waits this long
+  double time_jump_threshold_s = 1.0;     ///< [s] the clock going back more than this resets (bag loop)
+  double diagnostics_window_s = 5.0;      ///< [s] rate estimates of /diagnostics
+  double unmodelled_variance = 1e-2;      ///< odometry covariance of pose components the model lacks (roll)
+  core::DkffConfig dkff;                  ///< out_of_order_window_s
+  core::MotionParams motion;              ///< profile (from vehicle_profile), wheelbase, process noise
+  InitializationParams initialization;
+  MapParams map;
+  GeodeticOrigin gps_origin;              ///< used when the map gives none; projection empty = not set
+  std::vector<InputParams> inputs;
+
+  bool carProfile() const;                ///< bicycle constraint on (vehicle_profile car, or auto + steering)
+  bool is3d() const { return model == "3d"; }
+};
+
+/// Loads and validates the whole parameter tree (the node's private namespace as a struct). Throws
+/// ParameterError naming the offending key. Misspelled (unread) keys are returned in `unused_keys`.
+LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector<std::string>* unused_keys);
+
+/// One `inputs` entry (used by loadLocalizerParams; exposed for tests).
+InputParams loadInputParams(const ParamReader& r, bool model_3d);
+
+/// The `motion` struct: wheelbase and process-noise spectral densities (src/ros/motion_parameters.cpp).
+core::MotionParams loadMotionParams(const ParamReader& r);
+
+}  // namespace dkff_localization

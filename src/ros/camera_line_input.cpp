@@ -1,0 +1,82 @@
+// dkff_localization/ImageLineArray -> CameraLine per line: a map polyline segment seen as an image line in
+// Hesse normal form (rho, gamma) about the principal point (paper eq 16-18).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <utility>
+
+#include "dkff_localization/core/measurements/camera_line.h"
+#include "dkff_localization/core/measurements/polyline_segment.h"
+#include "dkff_localization/ros/camera_common.h"
+#include "dkff_localization/ros/message_checks.h"
+
+namespace dkff_localization {
+
+namespace {
+
+/// The CameraLine for the segment of `polyline` that the detection belongs to; nullptr when none is in view.
+std::shared_ptr<core::CameraLine> lineModel(const MapPolylineElement& polyline,
+                                            const std::shared_ptr<const core::CameraProjection>& cam,
+                                            const InputContext& ctx, const std::array<double, 4>& endpoints) {
+  const auto seg = core::selectPolylineSegment(polyline.points_m, *cam, *ctx.state, ctx.idx, endpoints);
+  if (!seg) return nullptr;
+  return std::make_shared<core::CameraLine>(cam, seg->a_map_m, seg->b_map_m);
+}
+
+}  // namespace
+
+Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx) {
+  const InputParams& p = *ctx.params;
+  Conversion c;
+  c.stamp_s = msg.header.stamp.toSec();
+  if (msg.lines.empty()) return c;
+  if (!ctx.map) return Conversion::notReady("no map yet");
+  if (!ctx.state) return Conversion::notReady("not initialized");
+  std::shared_ptr<const core::CameraProjection> cam;
+  Conversion made = makeCameraProjection(msg.header.frame_id, msg.header.stamp, ctx, cam);
+  if (made.status != Conversion::Status::kOk) return made;
+  const core::ProjectionMatrix pm = cam->projection(*ctx.state, ctx.idx);
+
+  for (const auto& line : msg.lines) {
+    const core::Vector2 z(line.rho, core::wrapAngle(line.gamma));
+    const Eigen::Matrix2d R = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(line.covariance.data());
+    if (!z.allFinite() || line.rho < 0.0 || !isSymmetricPositiveDefinite(R)) {
+      ++c.rejected_items;
+      c.problem = "image line with non-finite or negative rho, non-finite gamma, or covariance not SPD";
+      continue;
+    }
+    std::array<double, 4> endpoints;
+    std::copy(line.endpoints.begin(), line.endpoints.end(), endpoints.begin());
+    core::Measurement m;
+    m.z = z;
+    m.R = 0.5 * (R + R.transpose());
+    if (line.map_id != 0) {
+      const MapPolylineElement* pl = ctx.map->polyline(line.map_id);
+      if (!pl) {
+        ++c.rejected_items;
+        c.problem = "map_id " + std::to_string(line.map_id) + " is not a polyline of the map";
+        continue;
+      }
+      if (auto model = lineModel(*pl, cam, ctx, endpoints)) m.candidates.push_back(model);
+    } else {
+      // Candidates: polylines in range with a segment in view, closest in (rho, gamma) first (weighted by R).
+      const Eigen::Matrix2d R_inv = m.R.inverse();
+      std::vector<std::pair<double, std::shared_ptr<core::CameraLine>>> near;
+      for (const auto* pl : ctx.map->polylinesNear(pm.camera_center_map_m, p.max_range_m, p.polyline_types)) {
+        auto model = lineModel(*pl, cam, ctx, endpoints);
+        core::Vector h;
+        core::Matrix H;
+        if (!model || !model->evaluate(*ctx.state, ctx.idx, h, H)) continue;
+        const core::Vector r = model->residual(z, h);
+        near.emplace_back(r.dot(R_inv * r), model);
+      }
+      std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      if (static_cast<int>(near.size()) > p.max_candidates) near.resize(p.max_candidates);
+      for (const auto& n : near) m.candidates.push_back(n.second);
+    }
+    if (!m.candidates.empty()) c.measurements.push_back(std::move(m));
+  }
+  return c;
+}
+
+}  // namespace dkff_localization

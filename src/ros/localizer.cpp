@@ -1,0 +1,293 @@
+#include "dkff_localization/ros/localizer.h"
+
+#include <dkff_localization/GetMapRegion.h>
+#include <geometry_msgs/TransformStamped.h>
+
+#include <boost/function.hpp>
+
+#include "dkff_localization/ros/diagnostics.h"
+#include "dkff_localization/ros/message_checks.h"
+
+namespace dkff_localization {
+
+namespace {
+
+geometry_msgs::TransformStamped toTransformMsg(const core::Isometry3& T, const ros::Time& stamp,
+                                               const std::string& parent, const std::string& child) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  t.transform.translation.x = T.translation().x();
+  t.transform.translation.y = T.translation().y();
+  t.transform.translation.z = T.translation().z();
+  const Eigen::Quaterniond q(T.linear());
+  t.transform.rotation.w = q.w();
+  t.transform.rotation.x = q.x();
+  t.transform.rotation.y = q.y();
+  t.transform.rotation.z = q.z();
+  return t;
+}
+
+core::Isometry3 poseToIsometry(const geometry_msgs::Pose& p) {
+  core::Isometry3 T = core::Isometry3::Identity();
+  T.linear() = Eigen::Quaterniond(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z)
+                   .normalized()
+                   .toRotationMatrix();
+  T.translation() = core::Vector3(p.position.x, p.position.y, p.position.z);
+  return T;
+}
+
+XmlRpc::XmlRpcValue privateParameters(const ros::NodeHandle& pnh) {
+  XmlRpc::XmlRpcValue tree;
+  pnh.getParam(pnh.getNamespace(), tree);  // absent namespace -> invalid value -> "inputs missing"
+  return tree;
+}
+
+}  // namespace
+
+Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
+  std::vector<std::string> unused;
+  const LocalizerParams params = loadLocalizerParams(privateParameters(pnh_), &unused);
+  for (const auto& key : unused) ROS_WARN("dkff_localization: unknown parameter %s ignored (misspelled?)", key.c_str());
+
+  tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
+  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
+  core_ = std::make_unique<LocalizerCore>(
+      params, tf_buffer_, [this](LocalizerCore::LogLevel level, const std::string& text) { logFromCore(level, text); });
+
+  odom_pub_ = nh_.advertise<nav_msgs::Odometry>(names::kOdometryOutput, 10);
+  status_pub_ = pnh_.advertise<LocalFilterStatusArray>(names::kLocalFilters, 10);
+  subscribeInputs();
+  initial_pose_sub_ = nh_.subscribe(names::kInitialPose, 1, &Localizer::onInitialPose, this);
+  set_pose_srv_ = pnh_.advertiseService(names::kSetPose, &Localizer::onSetPose, this);
+  reset_srv_ = pnh_.advertiseService(names::kReset, &Localizer::onReset, this);
+
+  if (params.map.source == "topic") {
+    map_sub_ = nh_.subscribe(names::kMap, 1, &Localizer::onMap, this);
+  } else if (params.map.source == "service") {
+    region_client_ = nh_.serviceClient<GetMapRegion>(names::kMapRegionService);
+    ros::TimerOptions options(ros::Duration(params.map.request_period_s),
+                              boost::bind(&Localizer::onMapRegionTimer, this, boost::placeholders::_1),
+                              &map_queue_);
+    region_timer_ = nh_.createTimer(options);
+    map_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &map_queue_);
+    map_spinner_->start();
+  }
+
+  diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh_, pnh_, pnh_.getNamespace());
+  diagnostics_->setHardwareID("dkff_localization");
+  diagnostics_->add("filter", [this](diagnostic_updater::DiagnosticStatusWrapper& stat) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fillFilterDiagnostics(*core_, ros::Time::now().toSec(), stat);
+  });
+  for (std::size_t i = 0; i < params.inputs.size(); ++i) {
+    diagnostics_->add("input " + params.inputs[i].name, [this, i](diagnostic_updater::DiagnosticStatusWrapper& stat) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      fillInputDiagnostics(*core_, i, ros::Time::now().toSec(), stat);
+    });
+  }
+
+  timer_ = nh_.createTimer(ros::Duration(1.0 / params.frequency_hz), &Localizer::onTimer, this);
+  ROS_INFO("dkff_localization: %s model, %s profile, %zu inputs, output at %.1f Hz", params.model.c_str(),
+           params.carProfile() ? "car" : "skid", params.inputs.size(), params.frequency_hz);
+}
+
+Localizer::~Localizer() {
+  if (map_spinner_) map_spinner_->stop();
+  region_timer_.stop();
+  timer_.stop();
+}
+
+namespace {
+
+/// Subscribes `topic` with a callback taking the message by const reference.
+template <class M, class F>
+ros::Subscriber subscribeInput(ros::NodeHandle& nh, const std::string& topic, int queue_size, F callback) {
+  boost::function<void(const boost::shared_ptr<const M>&)> cb = [callback](const boost::shared_ptr<const M>& m) {
+    callback(*m);
+  };
+  return nh.subscribe<M>(topic, queue_size, cb, ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+}
+
+}  // namespace
+
+void Localizer::subscribeInputs() {
+  const auto& inputs = core_->params().inputs;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const InputParams& in = inputs[i];
+    auto now = [] { return ros::Time::now().toSec(); };
+    switch (in.type) {
+      case InputType::kGps:
+        subscribers_.push_back(subscribeInput<sensor_msgs::NavSatFix>(nh_, in.topic, in.queue_size, [=](const auto& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          core_->addGps(i, m, now());
+        }));
+        break;
+      case InputType::kOdometry:
+        subscribers_.push_back(subscribeInput<nav_msgs::Odometry>(nh_, in.topic, in.queue_size, [=](const auto& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          core_->addOdometry(i, m, now());
+        }));
+        break;
+      case InputType::kImu:
+        subscribers_.push_back(subscribeInput<sensor_msgs::Imu>(nh_, in.topic, in.queue_size, [=](const auto& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          core_->addImu(i, m, now());
+        }));
+        break;
+      case InputType::kSteering:
+        subscribers_.push_back(subscribeInput<SteeringAngle>(nh_, in.topic, in.queue_size, [=](const auto& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          core_->addSteering(i, m, now());
+        }));
+        break;
+      case InputType::kRoadHeight:
+        subscribers_.push_back(subscribeInput<RoadHeight>(nh_, in.topic, in.queue_size, [=](const auto& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          core_->addRoadHeight(i, m, now());
+        }));
+        break;
+      case InputType::kPoints3d:
+        subscribers_.push_back(subscribeInput<PointDetectionArray>(nh_, in.topic, in.queue_size, [=](const auto& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          core_->addPointDetections(i, m, now());
+        }));
+        break;
+      case InputType::kCameraPoints:
+        subscribers_.push_back(subscribeInput<ImagePointArray>(nh_, in.topic, in.queue_size, [=](const auto& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          core_->addCameraPoints(i, m, now());
+        }));
+        break;
+      case InputType::kCameraLines:
+        subscribers_.push_back(subscribeInput<ImageLineArray>(nh_, in.topic, in.queue_size, [=](const auto& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          core_->addCameraLines(i, m, now());
+        }));
+        break;
+    }
+    if (!in.camera_info_topic.empty()) {
+      subscribers_.push_back(subscribeInput<sensor_msgs::CameraInfo>(nh_, in.camera_info_topic, 1, [=](const auto& m) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        core_->addCameraInfo(i, m);
+      }));
+    }
+  }
+}
+
+void Localizer::onTimer(const ros::TimerEvent&) {
+  const ros::Time now = ros::Time::now();
+  if (now.isZero()) return;  // use_sim_time without /clock yet
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    core_->update(now.toSec());
+    publish(now);
+  }
+  diagnostics_->update();
+}
+
+void Localizer::publish(const ros::Time& now) {
+  const LocalizerParams& p = core_->params();
+  status_pub_.publish(core_->filterStatus(now));
+  nav_msgs::Odometry odom;
+  if (!core_->odometry(now.toSec(), odom)) return;
+  // The sim clock may not have advanced since the last tick: publish each stamp once (a clock jump back
+  // resets the filter and is let through).
+  if (odom.header.stamp == last_output_stamp_) return;
+  last_output_stamp_ = odom.header.stamp;
+  odom_pub_.publish(odom);
+  if (!p.publish_tf) return;
+
+  const core::Isometry3 map_T_base = poseToIsometry(odom.pose.pose);
+  // REP-105: when base_link's parent is odom, publish map -> odom so that map -> odom -> base_link = estimate.
+  std::string parent;
+  if (!p.odom_frame.empty() && tf_buffer_->_getParent(p.base_frame, ros::Time(0), parent) &&
+      parent == p.odom_frame) {
+    core::Isometry3 odom_T_base;
+    std::string error;
+    if (!lookupTransform(*tf_buffer_, p.odom_frame, p.base_frame, odom.header.stamp, odom_T_base, &error) &&
+        !lookupTransform(*tf_buffer_, p.odom_frame, p.base_frame, ros::Time(0), odom_T_base, &error)) {
+      ROS_WARN_THROTTLE(5.0, "dkff_localization: no %s -> %s transform: %s", p.odom_frame.c_str(),
+                        p.base_frame.c_str(), error.c_str());
+      return;
+    }
+    tf_broadcaster_.sendTransform(
+        toTransformMsg(map_T_base * odom_T_base.inverse(), odom.header.stamp, p.map_frame, p.odom_frame));
+  } else {
+    tf_broadcaster_.sendTransform(toTransformMsg(map_T_base, odom.header.stamp, p.map_frame, p.base_frame));
+  }
+}
+
+void Localizer::onMap(const HdMapConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  core_->setMap(*msg);
+  ROS_INFO("dkff_localization: map with %zu polylines and %zu landmarks", msg->polylines.size(),
+           msg->landmarks.size());
+}
+
+void Localizer::onMapRegionTimer(const ros::TimerEvent&) {
+  const MapParams& mp = core_->params().map;
+  core::Vector3 center;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    core::Vector x;
+    core::Matrix P;
+    if (!core_->estimate(ros::Time::now().toSec(), x, P)) return;  // no estimate: nowhere to ask for
+    const auto& idx = core_->stateIndex();
+    center = core::Vector3(x(idx.x), x(idx.y), idx.z >= 0 ? x(idx.z) : 0.0);
+    if (!core_->mapCache().needsRegion(center, mp.refresh_distance_m)) return;
+  }
+  if (!region_client_.exists()) {
+    ROS_WARN_THROTTLE(10.0, "dkff_localization: map service %s not available; running without map",
+                      region_client_.getService().c_str());
+    return;
+  }
+  GetMapRegion srv;
+  srv.request.center.x = center.x();
+  srv.request.center.y = center.y();
+  srv.request.center.z = center.z();
+  srv.request.radius = mp.region_radius_m;
+  if (!region_client_.call(srv)) {
+    ROS_WARN_THROTTLE(10.0, "dkff_localization: call to %s failed", region_client_.getService().c_str());
+    return;
+  }
+  std::lock_guard<std::mutex> lock(mutex_);
+  core_->setMap(srv.response.map, center);
+}
+
+void Localizer::onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string problem;
+  if (!core_->setPose(*msg, &problem)) ROS_WARN("dkff_localization: initialpose ignored: %s", problem.c_str());
+}
+
+bool Localizer::onSetPose(SetPose::Request& req, SetPose::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::string problem;
+  res.success = core_->setPose(req.pose, &problem);
+  res.message = res.success ? "pose set" : problem;
+  return true;
+}
+
+bool Localizer::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  core_->reset("~reset service called");
+  return true;
+}
+
+void Localizer::logFromCore(LocalizerCore::LogLevel level, const std::string& text) {
+  switch (level) {
+    case LocalizerCore::LogLevel::kInfo:
+      ROS_INFO("dkff_localization: %s", text.c_str());
+      break;
+    case LocalizerCore::LogLevel::kWarn:
+      ROS_WARN("dkff_localization: %s", text.c_str());
+      break;
+    case LocalizerCore::LogLevel::kError:
+      ROS_ERROR("dkff_localization: %s", text.c_str());
+      break;
+  }
+}
+
+}  // namespace dkff_localization

@@ -1,0 +1,349 @@
+#include "dkff_localization/ros/localizer_core.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "dkff_localization/core/filter2d.h"
+#include "dkff_localization/core/filter3d.h"
+#include "dkff_localization/ros/message_checks.h"
+#include "dkff_localization/ros/state_output.h"
+
+namespace dkff_localization {
+
+namespace {
+
+constexpr double kWarnPeriodS = 5.0;  ///< one warning per input and problem per this period [s]
+
+std::shared_ptr<const core::MotionModel> makeModel(const LocalizerParams& p) {
+  if (p.is3d()) return std::make_shared<core::Filter3D>(p.motion);
+  return std::make_shared<core::Filter2D>(p.motion);
+}
+
+}  // namespace
+
+LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<const tf2::BufferCore> tf,
+                             LogSink log)
+    : params_(params),
+      tf_(std::move(tf)),
+      log_(std::move(log)),
+      dkff_(std::make_unique<core::Dkff>(makeModel(params), params.dkff)),
+      initializer_(params.initialization, dkff_->motionModel().index()) {
+  if (!tf_) throw std::invalid_argument("LocalizerCore needs a tf2 buffer");
+  for (const auto& in : params_.inputs) {
+    InputSlot slot;
+    slot.params = in;
+    slot.filter_id = dkff_->addLocalFilter(in.filter);
+    inputs_.push_back(std::move(slot));
+  }
+  if (!params_.gps_origin.projection.empty()) {
+    std::string error;
+    if (!geodetic_.configure(params_.gps_origin, &error)) throw ParameterError("~gps_origin", error);
+  }
+}
+
+LocalizerCore::~LocalizerCore() = default;
+
+const core::StateIndex& LocalizerCore::stateIndex() const { return dkff_->motionModel().index(); }
+
+const core::LocalFilterStats& LocalizerCore::filterStats(std::size_t input) const {
+  return dkff_->stats(inputs_.at(input).filter_id);
+}
+
+const core::DkffStatistics& LocalizerCore::dkffStatistics() const { return dkff_->statistics(); }
+
+bool LocalizerCore::initialized() const { return dkff_->initialized(); }
+
+void LocalizerCore::log(LogLevel level, const std::string& text) const {
+  if (log_) log_(level, text);
+}
+
+void LocalizerCore::warn(const InputSlot& slot, const std::string& problem, double now_s) {
+  const std::string key = slot.params.name + "|" + problem;
+  auto it = last_warning_s_.find(key);
+  if (it != last_warning_s_.end() && now_s - it->second < kWarnPeriodS && now_s >= it->second) return;
+  last_warning_s_[key] = now_s;
+  log(LogLevel::kWarn, "input '" + slot.params.name + "' (" + slot.params.topic + "): " + problem);
+}
+
+InputContext LocalizerCore::context(const InputSlot& slot) const {
+  InputContext ctx;
+  ctx.params = &slot.params;
+  ctx.tf = tf_.get();
+  ctx.base_frame = params_.base_frame;
+  ctx.idx = stateIndex();
+  ctx.state = dkff_->initialized() ? &dkff_->state() : nullptr;
+  ctx.map = map_cache_.get();
+  ctx.geodetic = &geodetic_;
+  ctx.intrinsics = slot.intrinsics;
+  return ctx;
+}
+
+void LocalizerCore::received(InputSlot& slot, double stamp_s, double now_s) {
+  InputStats& s = slot.stats;
+  ++s.messages;
+  s.last_stamp_s = stamp_s;
+  s.last_lag_s = now_s - stamp_s;
+  s.receive_times_s.push_back(now_s);
+  while (!s.receive_times_s.empty() &&
+         (s.receive_times_s.front() < now_s - params_.diagnostics_window_s || s.receive_times_s.front() > now_s)) {
+    s.receive_times_s.pop_front();
+  }
+}
+
+template <class Msg, class Fn>
+void LocalizerCore::submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert) {
+  InputSlot& slot = inputs_.at(input);
+  const double stamp_s = msg.header.stamp.toSec();
+  received(slot, stamp_s, now_s);
+  Conversion c = convert(msg, context(slot));
+  if (c.status == Conversion::Status::kWaitForTransform && now_s - stamp_s < params_.transform_timeout_s) {
+    // Keep a copy and retry at the next update: a transform is often just a little behind.
+    auto copy = std::make_shared<const Msg>(msg);
+    slot.pending.push_back({stamp_s, now_s, [copy, convert](const InputContext& ctx) { return convert(*copy, ctx); }});
+    ++slot.stats.delayed;
+    return;
+  }
+  apply(input, std::move(c), now_s);
+}
+
+void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
+  InputSlot& slot = inputs_.at(input);
+  switch (c.status) {
+    case Conversion::Status::kInvalid:
+      ++slot.stats.invalid;
+      slot.stats.last_problem = c.problem;
+      warn(slot, "message rejected: " + c.problem, now_s);
+      return;
+    case Conversion::Status::kWaitForTransform:
+      ++slot.stats.invalid;
+      slot.stats.last_problem = "no transform: " + c.problem;
+      warn(slot, "message dropped, transform unavailable for " + std::to_string(params_.transform_timeout_s) +
+                     " s: " + c.problem, now_s);
+      return;
+    case Conversion::Status::kNotReady:
+      ++slot.stats.not_ready;
+      slot.stats.last_problem = c.problem;
+      warn(slot, "waiting: " + c.problem, now_s);
+      return;
+    case Conversion::Status::kOk:
+      break;
+  }
+  if (c.rejected_items > 0) {
+    slot.stats.invalid += c.rejected_items;
+    slot.stats.last_problem = c.problem;
+    warn(slot, std::to_string(c.rejected_items) + " item(s) rejected: " + c.problem, now_s);
+  }
+  if (c.measurements.empty()) return;
+  if (!initialized() && params_.initialization.mode == "pose") maybeInitializeAtPose(c.stamp_s);
+  if (!initialized()) return;
+  for (auto& m : c.measurements) {
+    if (!dkff_->addMeasurement(slot.filter_id, c.stamp_s, std::move(m))) {
+      std::ostringstream s;
+      s << "measurement dropped by the filter (stamp " << c.stamp_s << " s, filter time " << dkff_->time()
+        << " s: older than out_of_order_window, or invalid)";
+      warn(slot, s.str(), now_s);
+    }
+  }
+}
+
+void LocalizerCore::maybeInitializeAtPose(double stamp_s) {
+  if (auto s = initializer_.atConfiguredPose(stamp_s)) initialize(*s, "at the configured initialization.pose");
+}
+
+void LocalizerCore::initialize(const InitialState& s, const std::string& how) {
+  if (!s.x.allFinite() || !s.P.allFinite()) {
+    log(LogLevel::kError, "initial state is not finite; not initializing");
+    return;
+  }
+  dkff_->initialize(s.stamp_s, s.x, s.P);
+  const auto& idx = stateIndex();
+  std::ostringstream msg;
+  msg << "initialized " << how << " at t = " << s.stamp_s << " s: x = " << s.x(idx.x) << ", y = " << s.x(idx.y)
+      << ", yaw = " << s.x(idx.yaw) << " rad";
+  log(LogLevel::kInfo, msg.str());
+}
+
+void LocalizerCore::addGps(std::size_t input, const sensor_msgs::NavSatFix& msg, double now_s) {
+  submitMessage(input, msg, now_s, [this](const sensor_msgs::NavSatFix& m, const InputContext& ctx) {
+    if (initialized() || params_.initialization.mode != "gps") return convertGps(m, ctx);
+    // Not initialized yet: the fix feeds the initializer (and is not fused a second time).
+    GpsFixInMap fix;
+    Conversion c = gpsFixToMap(m, ctx, fix);
+    c.stamp_s = m.header.stamp.toSec();
+    if (c.status == Conversion::Status::kOk) {
+      if (auto s = initializer_.addGpsFix(c.stamp_s, fix)) initialize(*s, "from the GPS track");
+    }
+    return c;
+  });
+}
+
+void LocalizerCore::addOdometry(std::size_t input, const nav_msgs::Odometry& msg, double now_s) {
+  submitMessage(input, msg, now_s, &convertOdometry);
+}
+
+void LocalizerCore::addImu(std::size_t input, const sensor_msgs::Imu& msg, double now_s) {
+  const bool heading_source = inputs_.at(input).params.name == params_.initialization.heading_from_imu;
+  submitMessage(input, msg, now_s, [this, heading_source](const sensor_msgs::Imu& m, const InputContext& ctx) {
+    if (heading_source && initializer_.needsImuAttitude()) {
+      double yaw = 0.0, alpha = 0.0;
+      std::string problem;
+      if (imuAttitude(m, ctx, yaw, alpha, &problem)) {
+        initializer_.setImuAttitude(yaw, alpha);
+      } else {
+        log(LogLevel::kWarn, "initialization.heading_from_imu: no usable orientation: " + problem);
+      }
+    }
+    return convertImu(m, ctx);
+  });
+}
+
+void LocalizerCore::addSteering(std::size_t input, const SteeringAngle& msg, double now_s) {
+  submitMessage(input, msg, now_s, &convertSteering);
+}
+
+void LocalizerCore::addRoadHeight(std::size_t input, const RoadHeight& msg, double now_s) {
+  submitMessage(input, msg, now_s, &convertRoadHeight);
+}
+
+void LocalizerCore::addPointDetections(std::size_t input, const PointDetectionArray& msg, double now_s) {
+  submitMessage(input, msg, now_s, &convertPointDetections);
+}
+
+void LocalizerCore::addCameraPoints(std::size_t input, const ImagePointArray& msg, double now_s) {
+  submitMessage(input, msg, now_s, &convertCameraPoints);
+}
+
+void LocalizerCore::addCameraLines(std::size_t input, const ImageLineArray& msg, double now_s) {
+  submitMessage(input, msg, now_s, &convertCameraLines);
+}
+
+void LocalizerCore::addCameraInfo(std::size_t input, const sensor_msgs::CameraInfo& msg) {
+  InputSlot& slot = inputs_.at(input);
+  std::string problem;
+  auto k = intrinsicsFromCameraInfo(msg, &problem);
+  if (!k) {
+    ++slot.stats.invalid;
+    slot.stats.last_problem = "camera_info: " + problem;
+    warn(slot, "CameraInfo rejected: " + problem, last_now_s_);
+    return;
+  }
+  slot.intrinsics = k;
+}
+
+void LocalizerCore::setMap(const HdMap& msg, const core::Vector3& region_center_m) {
+  const std::string frame = normalizeFrame(msg.header.frame_id);
+  if (!frame.empty() && frame != params_.map_frame) {
+    log(LogLevel::kWarn, "map ignored: its frame '" + frame + "' is not map_frame '" + params_.map_frame + "'");
+    return;
+  }
+  auto snapshot = std::make_shared<const MapSnapshot>(msg);
+  if (snapshot->skipped() > 0) {
+    log(LogLevel::kWarn, "map: " + std::to_string(snapshot->skipped()) +
+                             " element(s) skipped (id 0, duplicate id, non-finite or too few points)");
+  }
+  if (!snapshot->origin().projection.empty() && snapshot->origin() != geodetic_.origin()) {
+    const bool had_origin = geodetic_.configured();
+    std::string error;
+    if (!geodetic_.configure(snapshot->origin(), &error)) {
+      log(LogLevel::kWarn, "map projection unusable (" + error + "); GPS cannot be converted");
+    } else if (had_origin && initialized()) {
+      reset("the map's projection/origin differs from the one in use");
+    }
+  }
+  map_cache_.set(snapshot, region_center_m);
+}
+
+bool LocalizerCore::setPose(const geometry_msgs::PoseWithCovarianceStamped& msg, std::string* problem) {
+  const std::string frame = normalizeFrame(msg.header.frame_id);
+  if (!frame.empty() && frame != params_.map_frame) {
+    if (problem) *problem = "pose frame '" + frame + "' is not the map frame '" + params_.map_frame + "'";
+    return false;
+  }
+  const double stamp_s = msg.header.stamp.isZero() ? std::max(last_now_s_, 0.0) : msg.header.stamp.toSec();
+  auto s = initializer_.fromPose(stamp_s, msg.pose, problem);
+  if (!s) return false;
+  initialize(*s, "from a pose request");
+  return true;
+}
+
+void LocalizerCore::reset(const std::string& why) {
+  dkff_->reset();
+  initializer_.reset();
+  for (auto& slot : inputs_) slot.pending.clear();
+  log(LogLevel::kWarn, "reset: " + why);
+}
+
+void LocalizerCore::update(double now_s) {
+  if (last_now_s_ >= 0.0 && now_s < last_now_s_ - params_.time_jump_threshold_s) {
+    std::ostringstream s;
+    s << "time jumped back from " << last_now_s_ << " s to " << now_s << " s (bag loop?)";
+    reset(s.str());
+    for (auto& slot : inputs_) slot.stats.receive_times_s.clear();
+  }
+  last_now_s_ = now_s;
+
+  for (std::size_t i = 0; i < inputs_.size(); ++i) {
+    auto& pending = inputs_[i].pending;
+    std::deque<Pending> keep;
+    while (!pending.empty()) {
+      Pending item = std::move(pending.front());
+      pending.pop_front();
+      Conversion c = item.convert(context(inputs_[i]));
+      if (c.status == Conversion::Status::kWaitForTransform && now_s - item.stamp_s < params_.transform_timeout_s) {
+        keep.push_back(std::move(item));
+      } else {
+        apply(i, std::move(c), now_s);
+      }
+    }
+    inputs_[i].pending = std::move(keep);
+  }
+
+  if (!initialized()) return;
+  dkff_->processUntil(now_s);
+  if (!dkff_->state().allFinite() || !dkff_->covariance().allFinite()) {
+    log(LogLevel::kError, "the estimate became non-finite");
+    reset("non-finite estimate");
+  }
+}
+
+bool LocalizerCore::estimate(double t_s, core::Vector& x, core::Matrix& P) const {
+  if (!initialized()) return false;
+  dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
+  return x.allFinite() && P.allFinite();
+}
+
+bool LocalizerCore::odometry(double t_s, nav_msgs::Odometry& out) const {
+  core::Vector x;
+  core::Matrix P;
+  if (!estimate(t_s, x, P)) return false;
+  ros::Time stamp;
+  stamp.fromSec(std::max(t_s, dkff_->time()));
+  out = toOdometry(x, P, stateIndex(), stamp, params_.map_frame, params_.base_frame, params_.unmodelled_variance);
+  return true;
+}
+
+LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const {
+  LocalFilterStatusArray out;
+  out.header.stamp = stamp;
+  out.header.frame_id = params_.map_frame;
+  for (const auto& slot : inputs_) {
+    const core::LocalFilterStats& s = dkff_->stats(slot.filter_id);
+    LocalFilterStatus f;
+    f.name = slot.params.name;
+    f.type = inputTypeName(slot.params.type);
+    if (s.last_stamp_s > 0.0) f.last_stamp.fromSec(s.last_stamp_s);
+    f.used = s.used;
+    f.rejected_gate = s.rejected_gate;
+    f.rejected_invalid = s.rejected_invalid + slot.stats.invalid;
+    f.dropped_late = s.dropped_late;
+    f.nis = s.nis;
+    f.nis_average = s.nis_average;
+    f.consistency = s.consistency;
+    f.excluded = s.excluded;
+    out.filters.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace dkff_localization
