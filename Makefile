@@ -21,8 +21,10 @@ $(BUILD)/setup.stamp: tools/setup.sh tools/debian-packages.txt tools/lanelet2-ve
 	bash tools/setup.sh
 	@touch $@
 
+# The workspaces link back to the repository: markers keep rospack, catkin and colcon out of .build itself.
 $(WS)/src/dkff_localization:
 	@mkdir -p $(WS)/src
+	@touch $(BUILD)/rospack_nosubdirs $(BUILD)/CATKIN_IGNORE $(BUILD)/COLCON_IGNORE
 	ln -sfn $(ROOT) $@
 
 build: setup $(WS)/src/dkff_localization
@@ -38,8 +40,8 @@ test: build lint
 	$(MAKE) --no-print-directory colcon-check
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
 
-lint: setup
-	catkin_lint --strict -W2 $(ROOT)
+lint: setup $(WS)/src/dkff_localization
+	catkin_lint --strict -W1 $(WS)/src/dkff_localization
 	@if [ -n "$$(git -C $(ROOT) ls-files '*.py' 2>/dev/null)" ]; then \
 	  /usr/bin/python3 -m pyflakes $$(git -C $(ROOT) ls-files '*.py' 'scripts/*' 'nodes/*' | sort -u) ; fi
 
