@@ -11,7 +11,6 @@ file(GLOB DKFF_ROS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/../src/ro
 list(FILTER DKFF_ROS_SOURCES EXCLUDE REGEX "/(node|localization_nodelet)\\.cpp$")
 
 add_library(${PROJECT_NAME}_ros ${DKFF_ROS_SOURCES})
-target_include_directories(${PROJECT_NAME}_ros SYSTEM PUBLIC ${GeographicLib_INCLUDE_DIRS})
 target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES} ${GeographicLib_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 set_target_properties(${PROJECT_NAME}_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -29,6 +28,3 @@ install(TARGETS ${PROJECT_NAME}_ros ${PROJECT_NAME}_nodelet
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-if(EXISTS ${CMAKE_CURRENT_LIST_DIR}/../scripts/benchmark_node)
-  catkin_install_python(PROGRAMS scripts/benchmark_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-endif()
