@@ -16,10 +16,19 @@ bool ConsistencyMonitor::record(double t_s, bool consistent) {
     if (!s.inconsistent_running) s.inconsistent_running = true, s.inconsistent_since_s = t_s;
     if (config_.fault_exclusion && !s.excluded && t_s - s.inconsistent_since_s >= config_.exclusion_time_s) {
       s.excluded = true;
+      s.excluded_since_s = t_s;
       ++s.exclusions;
     }
   }
   return s.excluded;
+}
+
+void ConsistencyMonitor::forceReadmission(double t_s) {
+  timers_.excluded = false;
+  timers_.inconsistent_running = false;
+  timers_.consistent_running = true;
+  timers_.consistent_since_s = t_s;
+  ++timers_.forced_readmissions;
 }
 
 void ConsistencyMonitor::addNis(double t_s, double nis, int dof) {

@@ -99,11 +99,11 @@ struct Dkff::Impl {
 
   bool add(int id, double t_s, Measurement&& m) {
     if (id < 0 || id >= static_cast<int>(configs.size())) return false;
-    if (!initialized || !std::isfinite(t_s)) {
+    if (!initialized) {
       ++dropped_late[id];
       return false;
     }
-    if (!usable(m)) {
+    if (!std::isfinite(t_s) || !usable(m)) {
       ++invalid_on_arrival[id];
       return false;
     }

@@ -2,6 +2,7 @@
 // linearization and the consistency monitor.
 #include "dkff_localization/core/local_filter.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <sstream>
 
@@ -33,6 +34,7 @@ LocalFilter<N>::LocalFilter(const LocalFilterConfig& config, int state_size)
                                           config.readmission_time_s, config.nis_window_s}) {
   Y_.setZero(state_size, state_size), Y_next_.setZero(state_size, state_size);
   y_.setZero(state_size), y_next_.setZero(state_size), dx_.setZero(state_size), dx_next_.setZero(state_size);
+  support_Y_.setZero(state_size, state_size);
 }
 
 template <int N>
@@ -213,12 +215,74 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
   stats_.used += accepted_.size();
   out.Y = 0.5 * (Y_ + Y_.transpose());
   out.y = y_;
+  if (consistent) has_support_ = true, support_time_s_ = prior.t_s, support_Y_ = out.Y;
   return true;
+}
+
+template <int N>
+bool LocalFilter<N>::wantsForcedReadmission(double t_s) const {
+  return config_.max_exclusion_time_s > 0.0 && monitor_.excludedLongerThan(t_s, config_.max_exclusion_time_s);
+}
+
+template <int N>
+bool LocalFilter<N>::probe(const FeedbackPrior<N>& prior, const MotionModel& model,
+                           const std::vector<const Measurement*>& measurements, MatrixN& Y,
+                           VectorN& dx_full) {
+  Y.setZero(state_size_, state_size_);
+  VectorN y = VectorN::Zero(state_size_);
+  dx_.setZero(state_size_);
+  double unused = 0.0;
+  int count = 0;
+  for (const Measurement* m : measurements) {
+    if (m == nullptr || m->candidates.empty()) continue;
+    const MeasurementModel* chosen = nullptr;
+    double best = 0.0;
+    for (const auto& c : m->candidates) {  // nearest valid candidate, no gate
+      double d2 = 0.0;
+      if (c != nullptr && score(prior, model, *m, *c, d2) && (chosen == nullptr || d2 < best)) {
+        chosen = c.get(), best = d2;
+      }
+    }
+    if (chosen != nullptr &&
+        accumulate(*m, *chosen, model.index(), prior.m_dynamic, dx_, false, Y, y, unused)) {
+      ++count;
+    }
+  }
+  if (count == 0) return false;
+  Y = (0.5 * (Y + Y.transpose())).eval();
+  const Eigen::SelfAdjointEigenSolver<MatrixN> es(Y);
+  if (es.info() != Eigen::Success) return false;
+  const double largest = es.eigenvalues().cwiseAbs().maxCoeff();
+  VectorN inv = es.eigenvalues();
+  for (Eigen::Index i = 0; i < inv.size(); ++i) inv(i) = inv(i) > 1e-9 * largest ? 1.0 / inv(i) : 0.0;
+  dx_full = es.eigenvectors() * (inv.asDiagonal() * (es.eigenvectors().transpose() * y));
+  return dx_full.allFinite();
+}
+
+template <int N>
+void LocalFilter<N>::forceReadmission(double t_s) {
+  monitor_.forceReadmission(t_s);
+  stats_.excluded = false;
+  stats_.forced_readmissions = monitor_.timers().forced_readmissions;
+}
+
+template <int N>
+void LocalFilter<N>::snapshot(Snapshot& out) const {
+  out.stats = stats_;
+  out.timers = monitor_.timers();
+  out.has_support = has_support_;
+  out.support_time_s = support_time_s_;
+  out.support_information = support_Y_;
 }
 
 template <int N>
 void LocalFilter<N>::restore(const Snapshot& s, double t_s) {
   stats_ = s.stats;
+  has_support_ = s.has_support;
+  support_time_s_ = s.support_time_s;
+  if (s.support_information.rows() == state_size_ && s.support_information.cols() == state_size_) {
+    support_Y_ = s.support_information;
+  }
   monitor_.rewind(s.timers, t_s);
   stats_.nis_average = monitor_.nisAverage();
 }
@@ -226,6 +290,7 @@ void LocalFilter<N>::restore(const Snapshot& s, double t_s) {
 template <int N>
 void LocalFilter<N>::resetMonitor() {
   monitor_.clear();
+  has_support_ = false;
   stats_.excluded = false;
   stats_.nis = stats_.nis_average = stats_.consistency = 0.0;
 }

@@ -64,6 +64,14 @@ void MasterFilter<N>::predictTo(double t_s, const MotionModel& model) {
 }
 
 template <int N>
+bool MasterFilter<N>::inflate(const MatrixN& dM) {
+  MatrixN M = M_ + dM;
+  if (!makeSymmetricPositiveDefinite(M)) return false;
+  M_ = M;
+  return true;
+}
+
+template <int N>
 bool MasterFilter<N>::feedback(FeedbackPrior<N>& prior) const {
   prior.t_s = t_s_;
   prior.m = m_;

@@ -79,7 +79,9 @@ class ConsistencyMonitor {
     double consistent_since_s = 0.0;
     bool inconsistent_running = false;
     bool consistent_running = false;
+    double excluded_since_s = 0.0;
     unsigned long exclusions = 0;
+    unsigned long forced_readmissions = 0;
   };
 
   explicit ConsistencyMonitor(const Config& config);
@@ -93,6 +95,12 @@ class ConsistencyMonitor {
   double nisAverage() const;
 
   bool excluded() const { return timers_.excluded; }
+  /// Excluded without interruption for at least duration_s at t_s.
+  bool excludedLongerThan(double t_s, double duration_s) const {
+    return timers_.excluded && t_s - timers_.excluded_since_s >= duration_s;
+  }
+  /// Re-admits at t_s regardless of the verdicts (the master was inflated to take this filter's data).
+  void forceReadmission(double t_s);
   const Timers& timers() const { return timers_; }
   /// Restores the timers saved before the epoch at t_s and forgets the NIS samples at or after t_s.
   void rewind(const Timers& timers, double t_s);

@@ -43,6 +43,9 @@ struct LocalContribution {
 struct LocalFilterSnapshot {
   LocalFilterStats stats;
   ConsistencyMonitor::Timers timers;
+  bool has_support = false;
+  double support_time_s = 0.0;
+  Matrix support_information;  // Y of the last update this filter contributed
 };
 
 template <int N>
@@ -62,11 +65,25 @@ class LocalFilter {
 
   const LocalFilterConfig& config() const { return config_; }
   const LocalFilterStats& stats() const { return stats_; }
-  Snapshot snapshot() const { return Snapshot{stats_, monitor_.timers()}; }
+  /// Fills out in place (no allocation once its matrix has the right size).
+  void snapshot(Snapshot& out) const;
   /// Back to the snapshot taken before the epoch at t_s (re-filtering).
   void restore(const Snapshot& s, double t_s);
   /// Forgets the monitor state (the counters are kept).
   void resetMonitor();
+
+  /// Excluded for max_exclusion_time_s without interruption (see LocalFilterConfig).
+  bool wantsForcedReadmission(double t_s) const;
+  /// The information this filter's measurements carry at the prior, ungated (nearest valid candidate), and
+  /// the state shift that would fit them exactly, dx_full = Y^+ y (minimum norm in the observed subspace).
+  /// False when none can be evaluated. Changes no statistics.
+  bool probe(const FeedbackPrior<N>& prior, const MotionModel& model,
+             const std::vector<const Measurement*>& measurements, MatrixN& Y, VectorN& dx_full);
+  void forceReadmission(double t_s);
+  /// Y of the last update this filter contributed to the master, and when (for the support test).
+  bool hasSupport() const { return has_support_; }
+  double supportTime() const { return support_time_s_; }
+  const MatrixN& supportInformation() const { return support_Y_; }
 
  private:
   struct Workspace {     // per measurement dimension, so that nothing reallocates in steady state
@@ -104,6 +121,9 @@ class LocalFilter {
   MatrixN Y_, Y_next_;
   VectorN y_, y_next_, dx_, dx_next_;
   Eigen::LLT<MatrixN> info_llt_;
+  bool has_support_ = false;
+  double support_time_s_ = 0.0;
+  MatrixN support_Y_;
 };
 
 }  // namespace core

@@ -17,6 +17,10 @@ struct LocalFilterConfig {
   double exclusion_time_s = 2.0;           ///< [s] continuously inconsistent this long -> excluded
   double readmission_time_s = 2.0;         ///< [s] continuously consistent this long -> re-admitted
   double nis_window_s = 5.0;               ///< [s] window of the running average NIS
+  /// [s] excluded this long while no other filter supports the master in the states this one observes (e.g. a
+  /// GPS with only odometry besides it): the master covariance is inflated along this filter's measurements
+  /// and it is re-admitted, so that a persistent offset is eventually accepted; <= 0: never.
+  double max_exclusion_time_s = 10.0;
 
   /// Empty when usable, else a message naming the first bad field.
   std::string validate() const;
@@ -39,6 +43,8 @@ struct LocalFilterStats {
   int consistency_dof = 0;               ///< degrees of freedom of `consistency`
   double consistency_threshold = 0.0;    ///< chi-square quantile `consistency` was compared with
   std::uint64_t exclusions = 0;          ///< how often the filter was excluded
+  std::uint64_t forced_readmissions =
+      0;  ///< re-admissions by max_exclusion_time_s (master covariance inflated)
 };
 
 }  // namespace core

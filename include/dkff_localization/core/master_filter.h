@@ -26,6 +26,8 @@ class MasterFilter {
   bool set(double t_s, const Vector& x, const Matrix& P);
   /// Predicts (m, M) to t_s >= time() with the motion model (no-op for t_s <= time()).
   void predictTo(double t_s, const MotionModel& model);
+  /// M += dM (kept symmetric positive definite). False when the result is not finite.
+  bool inflate(const MatrixN& dM);
   /// Fills the feedback prior of the current epoch (M^-1 via Cholesky). False if M is not positive definite.
   bool feedback(FeedbackPrior<N>& prior) const;
   /// Eq 21 over the contributions of the n contributing filters (n >= 1). False (estimate unchanged) if the
