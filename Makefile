@@ -59,5 +59,11 @@ benchmark: build
 demo: build
 	$(SOURCE_WS) && $(WS)/devel/lib/dkff_localization/run_demo --out $(BUILD)/demo_output $(DEMO_ARGS)
 
+# The batch of docs/EVALUATION.md (paper tables, Fig. 13, Filter 2D/3D on hills, DKFF/EKF): results in
+# .build/evaluation, figures in docs/images. EVALUATE_ARGS="--seeds 2 --only tables" for a part.
+evaluate: build
+	$(SOURCE_WS) && cd $(ROOT) && python3 scripts/reproduce_paper --out $(BUILD)/evaluation \
+	  --images $(ROOT)/docs/images $(EVALUATE_ARGS)
+
 clean:
 	rm -rf $(BUILD)

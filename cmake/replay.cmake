@@ -7,9 +7,11 @@ endif()
 find_package(yaml-cpp REQUIRED)
 
 add_executable(dkff_replay
-  ${CMAKE_CURRENT_LIST_DIR}/../src/replay/replay_main.cpp
   ${CMAKE_CURRENT_LIST_DIR}/../src/replay/bag_replay.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/../src/replay/replay_main.cpp
   ${CMAKE_CURRENT_LIST_DIR}/../src/replay/yaml_params.cpp)
 target_link_libraries(dkff_replay ${PROJECT_NAME}_ros ${catkin_LIBRARIES} yaml-cpp)
 add_dependencies(dkff_replay ${PROJECT_NAME}_generate_messages_cpp)
 install(TARGETS dkff_replay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/reproduce_paper scripts/simulate_bag
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
