@@ -1,0 +1,100 @@
+// Online estimation of per-input sensor time offsets (issue 8) as nuisance states of the DKFF.
+//
+// Design: the master state is augmented with one scalar offset d_j [s] per input that estimates its offset
+// (TimeOffsetMotionModel: the vehicle model on the first n states, a bounded random walk on the rest). A
+// measurement stamped t of such an input describes the vehicle at t + d_j; its model is linearized in time
+// through the state's rate of change (TimeShiftedModel):
+//   h(x(t + d)) ~= h(x(t)) + H f(x) d,   dh/d[x; d] = [H, H f(x)].
+// Every local filter and the master then work on the augmented state with the unchanged DKFF equations
+// (eq 19-21), so the DKFF stays exactly the centralized KF of the augmented system. The offsets are decoupled
+// random walks that only the offset inputs' columns touch: for a system whose inputs have no online offset
+// the model is not augmented at all, and where it is, the vehicle-state estimate of inputs without offset is
+// the centralized KF's. Unlike a decoupled side estimator, the augmented covariance keeps the correlation
+// between d and the position: on a straight constant-speed drive, where an along-track position error and a
+// GPS offset cannot be told apart, the offset variance stays at its prior instead of collapsing.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dkff_localization/core/measurement_model.h"
+#include "dkff_localization/core/motion_model.h"
+
+namespace dkff_localization {
+namespace core {
+
+/// Parameters of one online offset estimate (measurement time = stamp + fixed offset + d).
+struct TimeOffsetConfig {
+  double prior_s = 0.0;                  ///< [s] initial d (e.g. the last run's estimate)
+  double prior_stddev_s = 0.1;           ///< [s] initial standard deviation of d
+  double bound_s = 0.5;                  ///< [s] |d - prior_s| is clamped to this
+  double process_noise_s2_per_s = 1e-6;  ///< [s^2/s] random-walk spectral density of d (slow drift)
+
+  /// Empty when usable, else a message naming the first bad field.
+  std::string validate() const;
+};
+
+/// The vehicle model augmented with offsets.size() time-offset states appended after the vehicle states.
+class TimeOffsetMotionModel : public MotionModel {
+ public:
+  /// Throws std::invalid_argument for a null base or an invalid config.
+  TimeOffsetMotionModel(std::shared_ptr<const MotionModel> base, std::vector<TimeOffsetConfig> offsets);
+
+  const StateIndex& index() const override { return index_; }
+  std::string name() const override { return base_->name() + "+time_offsets"; }
+  /// The base prediction on the vehicle states; the offsets are a random walk (F = 1, Q = q dt).
+  void predict(Vector& x, double dt_s, Matrix& F, Matrix& Q) const override;
+  Vector difference(const Vector& a, const Vector& b) const override;
+  /// The base normalization; offsets clamped to prior +- bound (non-finite ones reset to the prior).
+  void normalize(Vector& x) const override;
+
+  const MotionModel& base() const { return *base_; }
+  std::shared_ptr<const MotionModel> basePtr() const { return base_; }
+  int baseSize() const { return base_->size(); }
+  int numOffsets() const { return static_cast<int>(offsets_.size()); }
+  /// State index of offset j.
+  int offsetIndex(int j) const { return base_->size() + j; }
+  const TimeOffsetConfig& offset(int j) const { return offsets_.at(j); }
+
+  /// Extends a vehicle state and covariance (base size) with the offsets' priors (uncorrelated). Inputs
+  /// already of the augmented size are returned unchanged.
+  void augment(const Vector& x, const Matrix& P, Vector& x_aug, Matrix& P_aug) const;
+
+ private:
+  std::shared_ptr<const MotionModel> base_;
+  std::vector<TimeOffsetConfig> offsets_;
+  StateIndex index_;  ///< the base layout with size = base size + offsets
+};
+
+/// Rate of change f(x) = dx/dt of the vehicle state under the model (finite difference of predict over a
+/// short step, angle components through difference()).
+Vector stateRate(const MotionModel& model, const Vector& x);
+
+/// A measurement model of the augmented state. With offset_index >= 0 it is the time-shifted model above;
+/// with offset_index < 0 it only pads the inner model's Jacobian with zero offset columns.
+class TimeShiftedModel : public MeasurementModel {
+ public:
+  /// model: the augmented motion model (not null); inner: the vehicle-state measurement model (not null).
+  TimeShiftedModel(MeasurementModelPtr inner, std::shared_ptr<const TimeOffsetMotionModel> model,
+                   int offset_index);
+
+  int dimension() const override { return inner_->dimension(); }
+  const char* name() const override { return inner_->name(); }
+  bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const override;
+  Vector residual(const Vector& z, const Vector& h) const override { return inner_->residual(z, h); }
+
+  const MeasurementModel& inner() const { return *inner_; }
+
+ private:
+  MeasurementModelPtr inner_;
+  std::shared_ptr<const TimeOffsetMotionModel> model_;
+  int offset_index_;
+};
+
+/// Wraps every candidate of m for the augmented state (offset_index < 0: padding only).
+void wrapForTimeOffsets(Measurement& m, const std::shared_ptr<const TimeOffsetMotionModel>& model,
+                        int offset_index);
+
+}  // namespace core
+}  // namespace dkff_localization
