@@ -21,6 +21,8 @@ time_jump_threshold: 1.0    # [s] the ROS clock going back by more than this res
 diagnostics_window: 5.0     # [s] window of the per-input message rate in /diagnostics. [default 5.0]
 unmodelled_variance: 0.01   # variance reported in odometry/filtered for components the model lacks (roll;
                             # z and pitch in 2d; their rates) [m^2, rad^2, (m/s)^2, (rad/s)^2]. [default 0.01]
+centralized: false          # true: every input in ONE local filter, which makes the DKFF exactly a centralized EKF
+                            # (the first input's gate/fault options apply to all); for comparisons. [default false]
 
 motion:                     # process model (docs/MODEL.md); spectral densities of white noise
   wheelbase: 2.7            # [m] L of the bicycle model (car profile). [default 2.7]

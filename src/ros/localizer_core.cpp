@@ -33,7 +33,9 @@ LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<cons
   for (const auto& in : params_.inputs) {
     InputSlot slot;
     slot.params = in;
-    slot.filter_id = dkff_->addLocalFilter(in.filter);
+    // centralized: one local filter for every input, i.e. a centralized EKF (docs/EVALUATION.md).
+    const bool shared = params_.centralized && !inputs_.empty();
+    slot.filter_id = shared ? inputs_.front().filter_id : dkff_->addLocalFilter(in.filter);
     inputs_.push_back(std::move(slot));
   }
   if (!params_.gps_origin.projection.empty()) {

@@ -192,6 +192,7 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   p.time_jump_threshold_s = r.getPositive("time_jump_threshold", p.time_jump_threshold_s);
   p.diagnostics_window_s = r.getPositive("diagnostics_window", p.diagnostics_window_s);
   p.unmodelled_variance = r.getPositive("unmodelled_variance", p.unmodelled_variance);
+  p.centralized = r.getBool("centralized", p.centralized);
   p.dkff.out_of_order_window_s = r.getNonNegative("out_of_order_window", p.dkff.out_of_order_window_s);
   if (p.transform_timeout_s > p.dkff.out_of_order_window_s) {
     r.fail("transform_timeout", "must not exceed out_of_order_window (a delayed message would be too old)");

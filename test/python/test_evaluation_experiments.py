@@ -41,6 +41,14 @@ def hills(tmp_path_factory):
     return {name: ex.aggregate(r) for name, r in results.items()}
 
 
+@pytest.fixture(scope="module")
+def centralized(tmp_path_factory):
+    _replay_or_skip()
+    spec = ex.copy_spec(pr.centralized_spec(DURATION_S), skip_s=SKIP_S)
+    results = ex.run_spec(spec, [1], str(tmp_path_factory.mktemp("ekf")), with_bound=False, log=lambda *_: None)
+    return {name: ex.aggregate(r) for name, r in results.items()}
+
+
 def test_camera_point_and_line_beat_each_alone(tables):
     both = _horizontal(tables["point_camera_and_line"])
     assert both < _horizontal(tables["point_camera"])
@@ -62,6 +70,13 @@ def test_filter3d_beats_filter2d_on_hills(hills):
     assert _horizontal(hills["filter3d"]) < 0.1
     assert _horizontal(hills["filter3d"]) < 0.5 * _horizontal(hills["filter2d"])
     assert hills["filter3d"]["vertical_rmse_m"] < 0.1
+
+
+def test_dkff_matches_the_centralized_ekf(centralized):
+    """The DKFF fuses to the centralized EKF's accuracy (equal in the linear case, eq 21)."""
+    dkff, ekf = _horizontal(centralized["dkff"]), _horizontal(centralized["centralized_ekf"])
+    assert dkff < 0.1 and ekf < 0.1
+    assert 0.5 < dkff / ekf < 2.0
 
 
 def test_nees_not_overconfident_and_mostly_inside_its_interval(tables, hills):

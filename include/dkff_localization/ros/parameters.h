@@ -96,6 +96,9 @@ struct LocalizerParams {
   double time_jump_threshold_s = 1.0;     ///< [s] the clock going back more than this resets (bag loop)
   double diagnostics_window_s = 5.0;      ///< [s] rate estimates of /diagnostics
   double unmodelled_variance = 1e-2;      ///< odometry covariance of pose components the model lacks (roll)
+  /// Every input in one local filter: the Dkff is then exactly a centralized EKF (the first input's
+  /// filter options apply to all). For comparisons; the default is one local filter per input (the DKFF).
+  bool centralized = false;
   core::DkffConfig dkff;                  ///< out_of_order_window_s
   core::MotionParams motion;              ///< profile (from vehicle_profile), wheelbase, process noise
   InitializationParams initialization;
