@@ -100,6 +100,27 @@ def test_replay_rejects_bad_parameters_and_missing_bags(tmp_path):
     assert p.returncode == 2 and "none.bag" in p.stderr
     p = subprocess.run([replay, "--config", str(good), "--set", "frequency", "x.bag"], capture_output=True, text=True)
     assert p.returncode == 2 and "KEY=VALUE" in p.stderr
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("model: [unclosed\n")
+    p = subprocess.run([replay, "--config", str(broken), "x.bag"], capture_output=True, text=True)
+    assert p.returncode == 2 and "broken.yaml" in p.stderr
+
+
+def test_replay_configs_merge_in_order_and_set_overrides(tmp_path):
+    """Like the node's rosparam files: a later --config overrides an earlier one key by key, --set last."""
+    replay = _replay_or_skip()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("frequency: 0\ninitialization: {mode: pose}\ninputs: [{name: odo, type: odometry, topic: o}]\n")
+    fix = tmp_path / "fix.yaml"
+    fix.write_text("frequency: 10\n")
+    missing = str(tmp_path / "none.bag")
+    p = subprocess.run([replay, "--config", str(bad), missing], capture_output=True, text=True)
+    assert p.returncode == 2 and "frequency" in p.stderr
+    p = subprocess.run([replay, "--config", str(bad), "--config", str(fix), missing], capture_output=True, text=True)
+    assert p.returncode == 2 and "none.bag" in p.stderr and "frequency" not in p.stderr
+    p = subprocess.run([replay, "--config", str(bad), "--config", str(fix), "--set", "frequency=0", missing],
+                       capture_output=True, text=True)
+    assert p.returncode == 2 and "frequency" in p.stderr
 
 
 def test_replay_is_faster_than_real_time_and_writes_the_estimate(tmp_path):
