@@ -89,3 +89,21 @@ def plot_bars(path, rows, title):
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)
+
+
+def plot_error_over_time(path, series, title):
+    """Horizontal position error against time for several runs; series: [(label, ErrorSeries)]."""
+    import numpy as np
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    for label, e in series:
+        t = e.stamps_s - e.stamps_s[0]
+        ax.plot(t, np.maximum(np.hypot(e.lateral_m, e.longitudinal_m), 1e-4), label=label)
+    ax.set_yscale("log")
+    ax.set_xlabel("time since the start [s]")
+    ax.set_ylabel("horizontal error [m]")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)

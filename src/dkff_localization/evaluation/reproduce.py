@@ -9,7 +9,9 @@ import time
 
 from dkff_localization.evaluation import experiment_report as rep
 from dkff_localization.evaluation import paper_runs as pr
-from dkff_localization.evaluation.experiments import ExperimentError, aggregate, copy_spec, run_spec
+from dkff_localization.evaluation import metrics, recorder
+from dkff_localization.evaluation.experiments import (ExperimentError, aggregate, copy_spec, make_scenario,
+                                                      run_spec, truth_trajectory)
 from dkff_localization.sim.params import deep_merge
 
 PARTS = ("tables", "variance", "fig13", "hills", "centralized")
@@ -91,6 +93,12 @@ def main(argv=None):
             rows = run(pr.hills_spec(a.duration), few)
             results["hills"] = dict(rows)
             md += ["## Filter 2D vs Filter 3D on hills (%d seeds)" % len(few), rep.extended_table(rows), ""]
+            spec = spec_on_map(pr.hills_spec(a.duration))
+            truth = truth_trajectory(make_scenario(spec.sim, few[0]))
+            series = [(rep.LABELS[n], metrics.evaluate_trajectories(recorder.read_csv(os.path.join(
+                work, "%s_%s_seed%d.csv" % (spec.name, n, few[0]))), truth)) for n in ("filter2d", "filter3d")]
+            rep.plot_error_over_time(os.path.join(images, "hills_2d_vs_3d.png"), series,
+                                     "Hills, seed %d: Filter 2D against Filter 3D" % few[0])
         if "centralized" in a.only:
             try:
                 rows = run(pr.centralized_spec(a.duration), few)
