@@ -35,6 +35,10 @@ void fillInputDiagnostics(const LocalizerCore& core, std::size_t input, double n
   stat.add("delayed for TF", s.delayed);
   stat.add("NIS average per dof", f.nis_average);
   stat.add("excluded", f.excluded ? "true" : "false");
+  double offset_s = 0.0, offset_stddev_s = 0.0;
+  core.timeOffset(input, offset_s, offset_stddev_s);
+  stat.add("time offset [s]", offset_s);
+  stat.add("time offset stddev [s] (0: fixed)", offset_stddev_s);
   stat.add("last problem", s.last_problem);
 }
 

@@ -1,5 +1,6 @@
 #include "dkff_localization/ros/localizer_core.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -20,6 +21,16 @@ std::shared_ptr<const core::MotionModel> makeModel(const LocalizerParams& p) {
   return std::make_shared<core::Filter2D>(p.motion);
 }
 
+// The vehicle model augmented with one offset state per input that estimates its time offset (issue 8).
+std::shared_ptr<const core::TimeOffsetMotionModel> makeTimeOffsetModel(const LocalizerParams& p) {
+  std::vector<core::TimeOffsetConfig> offsets;
+  for (const auto& in : p.inputs) {
+    if (in.estimate_time_offset) offsets.push_back(in.time_offset_estimation);
+  }
+  if (offsets.empty()) return nullptr;
+  return std::make_shared<core::TimeOffsetMotionModel>(makeModel(p), offsets);
+}
+
 }  // namespace
 
 LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<const tf2::BufferCore> tf,
@@ -27,8 +38,11 @@ LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<cons
     : params_(params),
       tf_(std::move(tf)),
       log_(std::move(log)),
-      dkff_(std::make_unique<core::Dkff>(makeModel(params), params.dkff)),
-      initializer_(params.initialization, dkff_->motionModel().index()) {
+      time_offsets_(makeTimeOffsetModel(params)),
+      dkff_(std::make_unique<core::Dkff>(
+          time_offsets_ ? std::shared_ptr<const core::MotionModel>(time_offsets_) : makeModel(params), params.dkff)),
+      initializer_(params.initialization,
+                   time_offsets_ ? time_offsets_->base().index() : dkff_->motionModel().index()) {
   if (!tf_) throw std::invalid_argument("LocalizerCore needs a tf2 buffer");
   for (const auto& in : params_.inputs) {
     InputSlot slot;
@@ -36,6 +50,11 @@ LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<cons
     // centralized: one local filter for every input, i.e. a centralized EKF (docs/EVALUATION.md).
     const bool shared = params_.centralized && !inputs_.empty();
     slot.filter_id = shared ? inputs_.front().filter_id : dkff_->addLocalFilter(in.filter);
+    if (in.estimate_time_offset) {
+      int j = 0;
+      for (const auto& other : inputs_) j += other.offset_state >= 0 ? 1 : 0;
+      slot.offset_state = time_offsets_->offsetIndex(j);
+    }
     inputs_.push_back(std::move(slot));
   }
   if (!params_.gps_origin.projection.empty()) {
@@ -137,12 +156,15 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     warn(slot, std::to_string(c.rejected_items) + " item(s) rejected: " + c.problem, now_s);
   }
   if (c.measurements.empty()) return;
-  if (!initialized() && params_.initialization.mode == "pose") maybeInitializeAtPose(c.stamp_s);
+  // The fixed time offset applies before ordering: the measurement describes the vehicle at stamp + offset.
+  const double t_s = c.stamp_s + slot.params.time_offset_s;
+  if (!initialized() && params_.initialization.mode == "pose") maybeInitializeAtPose(t_s);
   if (!initialized()) return;
   for (auto& m : c.measurements) {
-    if (!dkff_->addMeasurement(slot.filter_id, c.stamp_s, std::move(m))) {
+    if (time_offsets_) core::wrapForTimeOffsets(m, time_offsets_, slot.offset_state);
+    if (!dkff_->addMeasurement(slot.filter_id, t_s, std::move(m))) {
       std::ostringstream s;
-      s << "measurement dropped by the filter (stamp " << c.stamp_s << " s, filter time " << dkff_->time()
+      s << "measurement dropped by the filter (time " << t_s << " s, filter time " << dkff_->time()
         << " s: older than out_of_order_window, or invalid)";
       warn(slot, s.str(), now_s);
     }
@@ -158,7 +180,15 @@ void LocalizerCore::initialize(const InitialState& s, const std::string& how) {
     log(LogLevel::kError, "initial state is not finite; not initializing");
     return;
   }
-  dkff_->initialize(s.stamp_s, s.x, s.P);
+  if (time_offsets_) {
+    // The online offsets start at their priors, uncorrelated with the vehicle state.
+    core::Vector x;
+    core::Matrix P;
+    time_offsets_->augment(s.x, s.P, x, P);
+    dkff_->initialize(s.stamp_s, x, P);
+  } else {
+    dkff_->initialize(s.stamp_s, s.x, s.P);
+  }
   const auto& idx = stateIndex();
   std::ostringstream msg;
   msg << "initialized " << how << " at t = " << s.stamp_s << " s: x = " << s.x(idx.x) << ", y = " << s.x(idx.y)
@@ -325,6 +355,21 @@ bool LocalizerCore::odometry(double t_s, nav_msgs::Odometry& out) const {
   return true;
 }
 
+void LocalizerCore::timeOffset(std::size_t input, double& offset_s, double& stddev_s) const {
+  const InputSlot& slot = inputs_.at(input);
+  offset_s = slot.params.time_offset_s;
+  stddev_s = 0.0;
+  if (slot.offset_state < 0) return;
+  if (!initialized()) {
+    stddev_s = slot.params.time_offset_estimation.prior_stddev_s;
+    offset_s += slot.params.time_offset_estimation.prior_s;
+    return;
+  }
+  const int k = slot.offset_state;
+  offset_s += dkff_->state()(k);
+  stddev_s = std::sqrt(std::max(dkff_->covariance()(k, k), 0.0));
+}
+
 LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const {
   LocalFilterStatusArray out;
   out.header.stamp = stamp;
@@ -343,6 +388,7 @@ LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const
     f.nis_average = s.nis_average;
     f.consistency = s.consistency;
     f.excluded = s.excluded;
+    timeOffset(static_cast<std::size_t>(&slot - inputs_.data()), f.time_offset, f.time_offset_stddev);
     out.filters.push_back(f);
   }
   return out;

@@ -109,6 +109,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
   if (p.queue_size < 1) r.fail("queue_size", "must be >= 1");
   p.filter.name = p.name;
   loadFilterConfig(r, p.filter);
+  loadTimeOffsetParams(r, p);
 
   switch (p.type) {
     case InputType::kGps:

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "dkff_localization/core/dkff.h"
+#include "dkff_localization/core/time_offset.h"
 #include "dkff_localization/ros/geodetic.h"
 #include "dkff_localization/ros/initializer.h"
 #include "dkff_localization/ros/inputs.h"
@@ -83,6 +84,9 @@ class LocalizerCore {
   bool estimate(double t_s, core::Vector& x, core::Matrix& P) const;
   /// Odometry at max(t_s, filter time); false before initialization.
   bool odometry(double t_s, nav_msgs::Odometry& out) const;
+  /// An input's current time offset [s] (time_offset + the online estimate) and the estimate's standard
+  /// deviation [s] (0 for a fixed offset; the prior's before initialization).
+  void timeOffset(std::size_t input, double& offset_s, double& stddev_s) const;
   /// ~local_filters content.
   LocalFilterStatusArray filterStatus(const ros::Time& stamp) const;
 
@@ -99,6 +103,7 @@ class LocalizerCore {
     std::optional<core::PinholeIntrinsics> intrinsics;
     std::deque<Pending> pending;  ///< waiting for a transform
     InputStats stats;
+    int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none
   };
 
   InputContext context(const InputSlot& slot) const;
@@ -115,6 +120,9 @@ class LocalizerCore {
   LocalizerParams params_;
   std::shared_ptr<const tf2::BufferCore> tf_;
   LogSink log_;
+  /// The augmented motion model when an input estimates its time offset online, else null (declared before
+  /// dkff_, which is built from it).
+  std::shared_ptr<const core::TimeOffsetMotionModel> time_offsets_;
   std::unique_ptr<core::Dkff> dkff_;
   std::vector<InputSlot> inputs_;
   Initializer initializer_;

@@ -10,6 +10,7 @@
 
 #include "dkff_localization/core/dkff.h"
 #include "dkff_localization/core/motion_params.h"
+#include "dkff_localization/core/time_offset.h"
 #include "dkff_localization/ros/geodetic.h"
 #include "dkff_localization/ros/param_reader.h"
 
@@ -52,6 +53,10 @@ struct InputParams {
   std::vector<std::string> polyline_types;  ///< camera_lines: polyline types to match; empty = all
   double min_depth_m = 0.5;               ///< [m] camera: points closer in front of the camera are not used
   int max_candidates = 30;                ///< association candidates per detection (nearest first)
+  // every input (issue 8, docs/LATENCY.md)
+  double time_offset_s = 0.0;             ///< [s] fixed offset: measurement time = stamp + time_offset
+  bool estimate_time_offset = false;      ///< estimate a further offset d online (time_offset_estimation)
+  core::TimeOffsetConfig time_offset_estimation;  ///< prior, bound, process noise of d
 };
 
 /// How the filter starts (issue 3: first GPS fix with heading from motion, or a configured pose).
@@ -119,5 +124,8 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d);
 
 /// The `motion` struct: wheelbase and process-noise spectral densities (src/ros/motion_parameters.cpp).
 core::MotionParams loadMotionParams(const ParamReader& r);
+
+/// An input's time_offset and time_offset_estimation keys (src/ros/time_offset_params.cpp).
+void loadTimeOffsetParams(const ParamReader& r, InputParams& p);
 
 }  // namespace dkff_localization

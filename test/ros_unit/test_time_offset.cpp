@@ -1,0 +1,160 @@
+// Per-input time offsets in LocalizerCore (issue 8): a fixed `time_offset` restores the accuracy lost to a
+// GPS latency and is published in ~local_filters; bad offset parameters are refused.
+#include <gtest/gtest.h>
+
+#include <GeographicLib/LocalCartesian.hpp>
+#include <cmath>
+#include <memory>
+
+#include "dkff_localization/ros/localizer_core.h"
+
+namespace dkff_localization {
+namespace {
+
+constexpr double kLatencyS = 0.2;  // a fix stamped t describes the vehicle at t - 0.2 s
+
+XmlRpc::XmlRpcValue input(const std::string& name, const std::string& type, const std::string& topic) {
+  XmlRpc::XmlRpcValue v;
+  v["name"] = name;
+  v["type"] = type;
+  v["topic"] = topic;
+  return v;
+}
+
+/// Planar truth sampled on a fine grid: speed and yaw rate vary (turns) or not (straight).
+struct Track {
+  bool turns = false;  // the turning drive is not used yet (see docs/LATENCY.md)
+  double speed(double t) const { return turns ? 10.0 + 3.0 * std::sin(0.3 * t) : 10.0; }
+  double yawRate(double t) const { return turns ? 0.25 * std::sin(0.2 * t) : 0.0; }
+  std::vector<Eigen::Vector3d> poses;  // x, y, yaw every kStep from t = 0
+  static constexpr double kStep = 1e-3;
+  void build(double seconds) {
+    poses.assign(1, Eigen::Vector3d::Zero());
+    for (double t = 0.0; t < seconds + 1.0; t += kStep) {
+      Eigen::Vector3d p = poses.back();
+      const double yaw_mid = p.z() + 0.5 * kStep * yawRate(t);
+      p.x() += kStep * speed(t + 0.5 * kStep) * std::cos(yaw_mid);
+      p.y() += kStep * speed(t + 0.5 * kStep) * std::sin(yaw_mid);
+      p.z() += kStep * yawRate(t + 0.5 * kStep);
+      poses.push_back(p);
+    }
+  }
+  Eigen::Vector3d at(double t) const {
+    const auto i = static_cast<std::size_t>(std::lround(std::max(t, 0.0) / kStep));
+    return poses.at(std::min(i, poses.size() - 1));
+  }
+};
+
+class TimeOffsetCoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    tree_["model"] = "2d";
+    tree_["gps_origin"]["projection"] = "local_cartesian";
+    tree_["gps_origin"]["latitude"] = 49.0;
+    tree_["gps_origin"]["longitude"] = 8.4;
+    tree_["initialization"]["mode"] = "pose";
+    tree_["inputs"].setSize(2);
+    tree_["inputs"][0] = input("gps", "gps", "gps/fix");
+    tree_["inputs"][0]["use_altitude"] = false;
+    tree_["inputs"][1] = input("odom", "odometry", "wheel/odom");
+    tf_ = std::make_shared<tf2::BufferCore>();
+    geometry_msgs::TransformStamped m;
+    m.header.frame_id = "base_link";
+    m.child_frame_id = "gps";
+    m.transform.rotation.w = 1.0;
+    tf_->setTransform(m, "test", true);
+  }
+
+  /// Drives `seconds`; returns the RMS horizontal error [m] over the second half.
+  double drive(const Track& track, double seconds) {
+    core_ = std::make_unique<LocalizerCore>(loadLocalizerParams(tree_, nullptr), tf_);
+    geometry_msgs::PoseWithCovarianceStamped p;
+    p.header.frame_id = "map";
+    p.pose.pose.orientation.w = 1.0;
+    p.pose.covariance[0] = p.pose.covariance[7] = 4.0;
+    p.pose.covariance[14] = p.pose.covariance[21] = p.pose.covariance[28] = 1e-2;
+    p.pose.covariance[35] = 1e-3;
+    p.header.stamp.fromSec(kT0);
+    std::string problem;
+    EXPECT_TRUE(core_->setPose(p, &problem)) << problem;
+    GeographicLib::LocalCartesian lc(49.0, 8.4, 0.0);
+    double sq = 0.0;
+    int n = 0;
+    for (int k = 1; k * 0.05 <= seconds + 1e-9; ++k) {
+      const double t = k * 0.05;
+      nav_msgs::Odometry o;
+      o.header.stamp.fromSec(kT0 + t);
+      o.header.frame_id = "odom";
+      o.child_frame_id = "base_link";
+      o.twist.twist.linear.x = track.speed(t);
+      o.twist.twist.angular.z = track.yawRate(t);
+      o.twist.covariance[0] = o.twist.covariance[7] = 0.0025;
+      o.twist.covariance[35] = 1e-4;
+      core_->addOdometry(1, o, kT0 + t);
+      if (k % 4 == 0) {
+        const Eigen::Vector3d q = track.at(t - kLatencyS);
+        sensor_msgs::NavSatFix f;
+        f.header.stamp.fromSec(kT0 + t);
+        f.header.frame_id = "gps";
+        f.status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
+        lc.Reverse(q.x(), q.y(), 0.0, f.latitude, f.longitude, f.altitude);
+        f.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN;
+        f.position_covariance = {0.09, 0, 0, 0, 0.09, 0, 0, 0, 0.25};
+        core_->addGps(0, f, kT0 + t);
+      }
+      core_->update(kT0 + t);
+      if (t > 0.5 * seconds) {
+        core::Vector x;
+        core::Matrix P;
+        EXPECT_TRUE(core_->estimate(kT0 + t, x, P));
+        EXPECT_TRUE(x.allFinite() && P.allFinite());
+        const Eigen::Vector3d truth = track.at(t);
+        sq += std::pow(x(idx_.x) - truth.x(), 2) + std::pow(x(idx_.y) - truth.y(), 2);
+        ++n;
+      }
+    }
+    return std::sqrt(sq / std::max(n, 1));
+  }
+
+  static constexpr double kT0 = 1000.0;
+  XmlRpc::XmlRpcValue tree_;
+  std::shared_ptr<tf2::BufferCore> tf_;
+  std::unique_ptr<LocalizerCore> core_;
+  const core::StateIndex idx_ = core::StateIndex::filter2d();
+};
+
+TEST_F(TimeOffsetCoreTest, FixedOffsetByParameterRestoresTheAccuracy) {
+  Track track;
+  track.build(30.0);
+  const double rmse_latent = drive(track, 30.0);
+  tree_["inputs"][0]["time_offset"] = -kLatencyS;
+  const double rmse_fixed = drive(track, 30.0);
+  // 0.2 s at 10 m/s: the uncorrected estimate trails by about 2 m; corrected it is at the GPS noise level.
+  EXPECT_GT(rmse_latent, 1.0);
+  EXPECT_LT(rmse_fixed, 0.3);
+  const LocalFilterStatusArray status = core_->filterStatus(ros::Time(kT0));
+  ASSERT_EQ(status.filters.size(), 2u);
+  EXPECT_DOUBLE_EQ(status.filters[0].time_offset, -kLatencyS);
+  EXPECT_EQ(status.filters[0].time_offset_stddev, 0.0);
+  EXPECT_EQ(status.filters[1].time_offset, 0.0);
+}
+
+TEST_F(TimeOffsetCoreTest, BadOffsetParametersAreRefused) {
+  tree_["inputs"][0]["time_offset"] = 50.0;
+  EXPECT_THROW(loadLocalizerParams(tree_, nullptr), ParameterError);
+  tree_["inputs"][0]["time_offset"] = 0.0;
+  tree_["inputs"][0]["time_offset_stddev"] = 0.2;
+  tree_["inputs"][0]["time_offset_bound"] = 0.1;
+  EXPECT_THROW(loadLocalizerParams(tree_, nullptr), ParameterError);
+  tree_["inputs"][0]["time_offset_bound"] = 0.5;
+  tree_["inputs"][0]["time_offset_process_noise"] = -1.0;
+  EXPECT_THROW(loadLocalizerParams(tree_, nullptr), ParameterError);
+}
+
+}  // namespace
+}  // namespace dkff_localization
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
