@@ -52,12 +52,18 @@ bool usable(const Measurement& m) {
   const Eigen::Index d = m.z.size();
   if (d == 0 || m.candidates.empty() || !m.z.allFinite()) return false;
   if (m.R.rows() != d || m.R.cols() != d || !m.R.allFinite()) return false;
-  if (!m.R.isApprox(m.R.transpose(), 1e-9) && (m.R - m.R.transpose()).norm() > 1e-12) return false;
+  const double scale = m.R.cwiseAbs().maxCoeff();
+  for (Eigen::Index i = 0; i < d; ++i) {
+    for (Eigen::Index j = 0; j < i; ++j) {
+      if (std::abs(m.R(i, j) - m.R(j, i)) > 1e-9 * scale) return false;  // not symmetric
+    }
+  }
   for (const auto& c : m.candidates) {
     if (c == nullptr || c->dimension() != d) return false;
   }
-  const Eigen::LLT<Matrix> llt(m.R);
-  return llt.info() == Eigen::Success && (llt.matrixLLT().diagonal().array() > 0.0).all();
+  // A positive diagonal here; full positive definiteness is checked by the Cholesky factorization at fusion
+  // time (which counts a failure as invalid too), so the common case pays for one factorization only.
+  return (m.R.diagonal().array() > 0.0).all();
 }
 
 }  // namespace

@@ -28,8 +28,10 @@ void Filter3D::predict(Vector& x, double dt_s, Matrix& F, Matrix& Q) const {
     if (k == 0) {
       Fa = Fs, Qa = Qs;
     } else {  // compose: F = F_k ... F_1, Q = F_k Q F_k^T + Q_k
-      Fa = (Fs * Fa).eval();
-      Qa = (Fs * Qa * Fs.transpose()).eval() + Qs;
+      const Matrix13 FQ = Fs.lazyProduct(Qa);
+      Qa = Qs;
+      Qa.noalias() += FQ.lazyProduct(Fs.transpose());
+      Fa = Fs.lazyProduct(Fa).eval();
     }
   }
   x = s;

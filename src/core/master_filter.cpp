@@ -24,6 +24,29 @@ bool makeSymmetricPositiveDefinite(MatrixType& A, double min_eigenvalue) {
   return A.allFinite();
 }
 
+namespace {
+
+// A^-1 from the Cholesky factor of A: L^-1 by forward substitution, A^-1 = L^-T L^-1 (small fixed sizes stay
+// out of Eigen's blocked triangular solver).
+template <typename MatrixType>
+MatrixType inverseFromCholesky(const Eigen::LLT<MatrixType>& llt) {
+  const MatrixType& L = llt.matrixLLT();  // lower triangle
+  const Eigen::Index n = L.rows();
+  MatrixType Li = MatrixType::Zero(n, n);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    Li(j, j) = 1.0 / L(j, j);
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double v = 0.0;
+      for (Eigen::Index m = j; m < i; ++m) v -= L(i, m) * Li(m, j);
+      Li(i, j) = v / L(i, i);
+    }
+  }
+  MatrixType inv = Li.transpose().lazyProduct(Li);
+  return inv;
+}
+
+}  // namespace
+
 template <int N>
 MasterFilter<N>::MasterFilter(int state_size) : n_(state_size) {
   m_.setZero(state_size);
@@ -56,8 +79,9 @@ void MasterFilter<N>::predictTo(double t_s, const MotionModel& model) {
     return;  // a model that cannot predict this state: keep the estimate (time advances)
   }
   const MatrixN F = F_dyn_;
-  MatrixN M = F * M_ * F.transpose();
-  M += Q_dyn_;
+  const MatrixN FM = F.lazyProduct(M_);
+  MatrixN M = Q_dyn_;
+  M.noalias() += FM.lazyProduct(F.transpose());
   if (!makeSymmetricPositiveDefinite(M)) return;
   m_ = x_dyn_;
   M_ = M;
@@ -79,7 +103,7 @@ bool MasterFilter<N>::feedback(FeedbackPrior<N>& prior) const {
   prior.m_dynamic = m_;
   Eigen::LLT<MatrixN> llt(M_);
   if (llt.info() != Eigen::Success) return false;
-  prior.M_inv = llt.solve(MatrixN::Identity(n_, n_));
+  prior.M_inv = inverseFromCholesky(llt);
   prior.M_inv = (0.5 * (prior.M_inv + prior.M_inv.transpose())).eval();
   return prior.M_inv.allFinite();
 }
@@ -111,7 +135,7 @@ bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContributio
   const double min_pivot = llt.matrixLLT().diagonal().minCoeff();
   if (!(min_pivot * min_pivot > 1e-14)) return false;
   const VectorN dx = s.asDiagonal() * llt.solve(s.asDiagonal() * y);
-  MatrixN P = s.asDiagonal() * llt.solve(MatrixN(s.asDiagonal()));
+  MatrixN P = s.asDiagonal() * inverseFromCholesky(llt) * s.asDiagonal();
   P = (0.5 * (P + P.transpose())).eval();
   if (!dx.allFinite() || !P.allFinite()) return false;
   x_dyn_ = prior.m;

@@ -163,13 +163,13 @@ void vehicleSubstep(const MotionParams& params, double h, Vector13& x, Matrix13*
     Je.row(1) *= l_slip;
     Je.row(2) *= s_alpha * l_slip;
     Je += Vector3(b(0), 0.0, l_slip * b(2)) * (sincDerivative(xq) * Jxq);
-    Jac3 Jg = Am * Je;
+    Jac3 Jg = Am.lazyProduct(Je);
     Jg += (climbDerivative(std::cos(alpha_m), std::sin(alpha_m)) * e) * (Row13::Unit(kAlpha) + Jxq);
     Jac3 Jw = Jg;
     Jw.row(0) *= s_yaw;
     Jw.row(1) *= s_yaw;
     Jw += Vector3(g(0), g(1), 0.0) * (sincDerivative(xr) * Jxr);
-    Jac3 Jdp = Rzm * Jw;
+    Jac3 Jdp = Rzm.lazyProduct(Jw);
     Jdp += (rotZDerivative(std::cos(yaw_m), std::sin(yaw_m)) * w) * (Row13::Unit(kYaw) + Jxr);
     Jdp *= h;
 
@@ -177,7 +177,7 @@ void vehicleSubstep(const MotionParams& params, double h, Vector13& x, Matrix13*
     J.setIdentity();
     J.middleRows<3>(kX) += Jdp;
     const Eigen::Matrix3d Lambda = Eigen::Vector3d(1.0, lambda_slip, lambda_slip).asDiagonal();
-    Jac3 Jv = (R1 * Lambda) * Jb;
+    Jac3 Jv = (R1 * Lambda).lazyProduct(Jb);
     Jv += (rotZDerivative(cy1, sy1) * A1 * b1) * Jyaw1;
     Jv += (Rz1 * climbDerivative(ca1, sa1) * b1) * Jalpha1;
     J.middleRows<3>(kVx) = Jv;
@@ -205,7 +205,7 @@ void vehicleSubstep(const MotionParams& params, double h, Vector13& x, Matrix13*
     Qs.setZero();
     const auto add = [&](double psd, const Vector13& g0, const Vector13& g1) {
       if (psd <= 0.0) return;
-      const Vector13 Fg0 = *F * g0;
+      const Vector13 Fg0 = F->lazyProduct(g0);
       Qs.noalias() += (0.5 * h * psd) * (Fg0 * Fg0.transpose());
       Qs.noalias() += (0.5 * h * psd) * (g1 * g1.transpose());
     };

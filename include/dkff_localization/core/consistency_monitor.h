@@ -59,7 +59,8 @@ double psdPseudoInverseQuadratic(const MatA& A_in, const VecX& x_in, double rel_
 template <typename MatN, typename VecN>
 double localMasterStatistic(const MatN& Y, const VecN& y, const MatN& M, int& dof) {
   typename MatN::PlainObject A = Y;
-  A.noalias() += Y * M * Y;
+  const typename MatN::PlainObject MY = M.lazyProduct(Y);  // small products: not through GEMM
+  A.noalias() += Y.lazyProduct(MY);
   A = (0.5 * (A + A.transpose())).eval();
   return psdPseudoInverseQuadratic(A, y, 1e-10, dof);
 }

@@ -86,10 +86,9 @@ class LocalFilter {
   const MatrixN& supportInformation() const { return support_Y_; }
 
  private:
-  struct Workspace {     // per measurement dimension, so that nothing reallocates in steady state
-    Vector h, r, w;      // h(x), residual z - h, whitened innovation
-    Matrix H, W, HM, S;  // Jacobian, whitened Jacobian L_R^-1 H, H M, innovation covariance
-    Eigen::LLT<Matrix> R_llt, S_llt;
+  struct Workspace {  // per measurement dimension, so that nothing reallocates in steady state
+    Vector h, r;      // h(x), residual z - h
+    Matrix H;         // Jacobian
   };
   struct Accepted {  // a gated measurement with its associated model
     const Measurement* measurement;
