@@ -42,4 +42,3 @@ inputs:
     camera_info_topic: camera/camera_info
     max_range: 50.0
     polyline_types: [line_thin, line_thick, stop_line]
-    max_iterations: 2       # iterate the linearization: the line model is strongly non-linear in yaw

@@ -5,7 +5,9 @@ vehicle_profile: auto       # no steering input: skid profile (yaw rate from odo
 initialization:
   mode: gps
 map:
-  source: none
+  source: topic             # no map is needed; a latched `map` is used (and its projection) if one appears
+# Without a map the GPS needs a projection: the demo town's origin (config/simulator.yaml). Set your own.
+gps_origin: {projection: utm, latitude: 49.02, longitude: 8.43, altitude: 0.0}
 inputs:
   - name: gps
     type: gps

@@ -12,6 +12,9 @@ namespace dkff_localization {
 
 namespace {
 
+/// [s] of output during which TF waits for an odom -> base_link transform before publishing map -> base_link.
+constexpr double kOdomGraceS = 1.0;
+
 geometry_msgs::TransformStamped toTransformMsg(const core::Isometry3& T, const ros::Time& stamp,
                                                const std::string& parent, const std::string& child) {
   geometry_msgs::TransformStamped t;
@@ -200,10 +203,23 @@ void Localizer::publish(const ros::Time& now) {
   if (!p.publish_tf) return;
 
   const core::Isometry3 map_T_base = poseToIsometry(odom.pose.pose);
+  if (first_output_stamp_.isZero() || odom.header.stamp < first_output_stamp_) first_output_stamp_ = odom.header.stamp;
   // REP-105: when base_link's parent is odom, publish map -> odom so that map -> odom -> base_link = estimate.
   std::string parent;
-  if (!p.odom_frame.empty() && tf_buffer_->_getParent(p.base_frame, ros::Time(0), parent) &&
-      parent == p.odom_frame) {
+  const bool odom_parent = !p.odom_frame.empty() && tf_buffer_->_getParent(p.base_frame, ros::Time(0), parent) &&
+                           parent == p.odom_frame;
+  if (!odom_parent && !p.odom_frame.empty()) {
+    // Never give base_link a second parent: after map -> odom, or while odom -> base_link may still come
+    // (the first kOdomGraceS of output), publish nothing rather than map -> base_link.
+    if (odom_mode_) {
+      ROS_WARN_THROTTLE(5.0, "dkff_localization: %s -> %s disappeared; not publishing TF", p.odom_frame.c_str(),
+                        p.base_frame.c_str());
+      return;
+    }
+    if ((odom.header.stamp - first_output_stamp_).toSec() < kOdomGraceS) return;
+  }
+  if (odom_parent) {
+    odom_mode_ = true;
     core::Isometry3 odom_T_base;
     std::string error;
     if (!lookupTransform(*tf_buffer_, p.odom_frame, p.base_frame, odom.header.stamp, odom_T_base, &error) &&

@@ -72,6 +72,8 @@ class Localizer {
   ros::Timer region_timer_;
 
   ros::Time last_output_stamp_;  ///< tf2 rejects a transform repeated with the same stamp
+  ros::Time first_output_stamp_;  ///< start of the grace period for odom -> base_link to appear
+  bool odom_mode_ = false;        ///< map -> odom was published: never switch to map -> base_link after
 };
 
 }  // namespace dkff_localization
