@@ -122,6 +122,8 @@ TEST_F(OutOfOrder, ShuffledWithinTheWindowEqualsInOrder) {
   EXPECT_EQ(in_order->stats(1).exclusions, 1u);  // the biased GPS was excluded once, in both runs
   // Memory: the history holds at most the epochs of one window (epochs every 10 ms at most here).
   EXPECT_LE(max_history, 0.5 / 0.01 + 2);
+  RecordProperty("max_history_epochs", static_cast<int>(max_history));
+  RecordProperty("refilters", static_cast<int>(shuffled->statistics().refilters));
 }
 
 TEST_F(OutOfOrder, TooOldMeasurementsAreDroppedAndCounted) {
