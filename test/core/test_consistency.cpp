@@ -86,9 +86,12 @@ TEST(ConsistencyMonitor, WindowedNisAverageAndRewind) {
   EXPECT_DOUBLE_EQ(mon.nisAverage(), 1.5);
   mon.addNis(1.2, 1.0, 1);  // the sample at 0.0 leaves the 1 s window
   EXPECT_DOUBLE_EQ(mon.nisAverage(), 1.0);
-  mon.rewind(ConsistencyMonitor::Timers(), 1.0);  // forget the samples at or after 1.0
+  mon.rewind(ConsistencyMonitor::Timers(), 1.0);  // forget the samples at or after 1.0: only 0.5 is left
   EXPECT_DOUBLE_EQ(mon.nisAverage(), 1.0);
-  EXPECT_DOUBLE_EQ(mon.nisAverage() * 2, 2.0);
+  mon.addNis(1.1, 6.0, 2);  // re-filtered: (2 + 6) / (2 + 2)
+  EXPECT_DOUBLE_EQ(mon.nisAverage(), 2.0);
+  mon.clear();
+  EXPECT_DOUBLE_EQ(mon.nisAverage(), 0.0);
 }
 
 // A car on a flat road (Filter2D) with linear test sensors: GPS x y, map velocity, heading.
