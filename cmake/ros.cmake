@@ -24,7 +24,8 @@ add_executable(${PROJECT_NAME}_node ${CMAKE_CURRENT_LIST_DIR}/../src/ros/node.cp
 target_link_libraries(${PROJECT_NAME}_node ${PROJECT_NAME}_ros ${catkin_LIBRARIES})
 add_dependencies(${PROJECT_NAME}_node ${PROJECT_NAME}_generate_messages_cpp)
 
-install(TARGETS ${PROJECT_NAME}_ros ${PROJECT_NAME}_nodelet
+install(TARGETS ${PROJECT_NAME}_nodelet ${PROJECT_NAME}_ros
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/benchmark_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -38,11 +38,14 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
   const core::ProjectionMatrix pm = cam->projection(*ctx.state, ctx.idx);
 
   for (const auto& line : msg.lines) {
-    const core::Vector2 z(line.rho, core::wrapAngle(line.gamma));
+    // (rho, gamma) and (-rho, gamma + pi) are the same line: a detector whose line passes near the principal
+    // point may report a slightly negative rho; take the equivalent form (the covariance is unchanged).
+    const bool flip = line.rho < 0.0;
+    const core::Vector2 z(flip ? -line.rho : line.rho, core::wrapAngle(flip ? line.gamma + M_PI : line.gamma));
     const Eigen::Matrix2d R = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(line.covariance.data());
-    if (!z.allFinite() || line.rho < 0.0 || !isSymmetricPositiveDefinite(R)) {
+    if (!z.allFinite() || !isSymmetricPositiveDefinite(R)) {
       ++c.rejected_items;
-      c.problem = "image line with non-finite or negative rho, non-finite gamma, or covariance not SPD";
+      c.problem = "image line with non-finite rho or gamma, or covariance not SPD";
       continue;
     }
     std::array<double, 4> endpoints;

@@ -324,7 +324,13 @@ TEST_F(InputsTest, CameraLinesNeedCameraInfoAndGiveOneCandidatePerMapId) {
   ASSERT_EQ(c.status, Status::kOk) << c.problem;
   ASSERT_EQ(c.measurements.size(), 1u);
   EXPECT_EQ(c.measurements[0].candidates.size(), 1u);
-  a.lines[0].rho = -1.0;
+  a.lines[0].rho = -100.0;  // the same line as (100, 0.5 + pi): normalized, not rejected
+  a.lines[0].gamma = 0.5 - M_PI;
+  c = convertCameraLines(a, ctx_);
+  ASSERT_EQ(c.measurements.size(), 1u);
+  EXPECT_NEAR(c.measurements[0].z(0), 100.0, 1e-12);
+  EXPECT_NEAR(c.measurements[0].z(1), 0.5, 1e-12);
+  a.lines[0].gamma = std::nan("");
   c = convertCameraLines(a, ctx_);
   EXPECT_EQ(c.rejected_items, 1);
   EXPECT_TRUE(c.measurements.empty());
