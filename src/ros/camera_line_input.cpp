@@ -60,7 +60,13 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
         c.problem = "map_id " + std::to_string(line.map_id) + " is not a polyline of the map";
         continue;
       }
-      if (auto model = lineModel(*pl, cam, ctx, endpoints)) m.candidates.push_back(model);
+      auto model = lineModel(*pl, cam, ctx, endpoints);
+      if (!model) {  // no segment in front of the camera (or matching the endpoints) at the estimate
+        ++c.rejected_items;
+        c.problem = "map_id " + std::to_string(line.map_id) + " has no segment in view of the camera";
+        continue;
+      }
+      m.candidates.push_back(model);
     } else {
       // Candidates: polylines in range with a segment in view, closest in (rho, gamma) first (weighted by R).
       const Eigen::Matrix2d R_inv = m.R.inverse();

@@ -39,6 +39,12 @@ Conversion convertCameraPoints(const ImagePointArray& msg, const InputContext& c
         c.problem = "map_id " + std::to_string(pt.map_id) + " is not a landmark of the map";
         continue;
       }
+      core::Vector2 uv;
+      if (!cam->projectPoint(pm, l->position_m, uv)) {  // behind the camera at the estimate: h undefined
+        ++c.rejected_items;
+        c.problem = "map_id " + std::to_string(pt.map_id) + " is not in front of the camera";
+        continue;
+      }
       m.candidates.push_back(std::make_shared<core::CameraPoint>(cam, l->position_m));
     } else {
       // Candidates: landmarks in range and in front of the camera, nearest in the image first.

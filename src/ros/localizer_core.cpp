@@ -112,11 +112,32 @@ void LocalizerCore::received(InputSlot& slot, double stamp_s, double now_s) {
   }
 }
 
+std::string LocalizerCore::stampProblem(InputSlot& slot, double stamp_s, double now_s) const {
+  // A stamp far ahead of the clock (a sensor with a wrong clock) would wait in the filter's queue forever;
+  // now_s = 0: no clock yet (use_sim_time before /clock), nothing to compare with.
+  if (now_s > 0.0 && stamp_s > now_s + params_.time_jump_threshold_s) {
+    std::ostringstream s;
+    s << "stamp " << stamp_s - now_s << " s ahead of the clock (more than time_jump_threshold)";
+    return s.str();
+  }
+  // The same message twice would be fused twice (an overconfident estimate).
+  auto& recent = slot.recent_stamps_s;
+  if (std::find(recent.begin(), recent.end(), stamp_s) != recent.end()) return "duplicate of a recent stamp";
+  recent.push_back(stamp_s);
+  if (recent.size() > 16) recent.pop_front();
+  return std::string();
+}
+
 template <class Msg, class Fn>
 void LocalizerCore::submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert) {
   InputSlot& slot = inputs_.at(input);
   const double stamp_s = msg.header.stamp.toSec();
   received(slot, stamp_s, now_s);
+  const std::string stamp_problem = stampProblem(slot, stamp_s, now_s);
+  if (!stamp_problem.empty()) {
+    apply(input, Conversion::invalid(stamp_problem), now_s);
+    return;
+  }
   Conversion c = convert(msg, context(slot));
   if (c.status == Conversion::Status::kWaitForTransform && now_s - stamp_s < params_.transform_timeout_s) {
     // Keep a copy and retry at the next update: a transform is often just a little behind.
@@ -275,12 +296,16 @@ void LocalizerCore::setMap(const HdMap& msg, const core::Vector3& region_center_
                              " element(s) skipped (id 0, duplicate id, non-finite or too few points)");
   }
   if (!snapshot->origin().projection.empty() && snapshot->origin() != geodetic_.origin()) {
-    const bool had_origin = geodetic_.configured();
+    // A map with an unusable projection must not take away the one in use.
+    GeodeticConverter candidate;
     std::string error;
-    if (!geodetic_.configure(snapshot->origin(), &error)) {
-      log(LogLevel::kWarn, "map projection unusable (" + error + "); GPS cannot be converted");
-    } else if (had_origin && initialized()) {
-      reset("the map's projection/origin differs from the one in use");
+    if (!candidate.configure(snapshot->origin(), &error)) {
+      log(LogLevel::kWarn, "map projection unusable (" + error + "); " +
+                               (geodetic_.configured() ? "keeping the one in use" : "GPS cannot be converted"));
+    } else {
+      const bool had_origin = geodetic_.configured();
+      geodetic_ = candidate;
+      if (had_origin && initialized()) reset("the map's projection/origin differs from the one in use");
     }
   }
   map_cache_.set(snapshot, region_center_m);
@@ -302,7 +327,7 @@ bool LocalizerCore::setPose(const geometry_msgs::PoseWithCovarianceStamped& msg,
 void LocalizerCore::reset(const std::string& why) {
   dkff_->reset();
   initializer_.reset();
-  for (auto& slot : inputs_) slot.pending.clear();
+  for (auto& slot : inputs_) slot.pending.clear(), slot.recent_stamps_s.clear();
   log(LogLevel::kWarn, "reset: " + why);
 }
 

@@ -104,10 +104,13 @@ class LocalizerCore {
     std::deque<Pending> pending;  ///< waiting for a transform
     InputStats stats;
     int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none
+    std::deque<double> recent_stamps_s;  ///< the last few stamps received (duplicate detection)
   };
 
   InputContext context(const InputSlot& slot) const;
   void received(InputSlot& slot, double stamp_s, double now_s);
+  /// Why a stamp is unusable (empty when it is fine): ahead of the clock, or a duplicate of a recent one.
+  std::string stampProblem(InputSlot& slot, double stamp_s, double now_s) const;
   /// Converts now or, when a transform is missing, keeps a copy and retries at the next update().
   template <class Msg, class Fn>
   void submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert);
