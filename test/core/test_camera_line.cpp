@@ -79,9 +79,10 @@ TEST(CameraLine, ResidualResolvesTheSignAmbiguity) {
   // The same line written as (-rho, gamma + pi) is no innovation at all.
   EXPECT_NEAR(line.residual(Vector2(-120.0, 0.4 + M_PI), h).norm(), 0.0, 1e-12);
   EXPECT_NEAR(line.residual(Vector2(-120.0, 0.4 - M_PI), h).norm(), 0.0, 1e-12);
-  // Near rho = 0 the measured line may come with the opposite gamma: the residual stays small.
+  // Near rho = 0 the measured line may come with the opposite gamma: the residual stays small, and is that of
+  // the equivalent measurement (-0.5, 0.41) against h, consistent with h's Jacobian.
   const Vector r = line.residual(Vector2(0.5, -M_PI + 0.41), Vector2(0.3, 0.4));
-  EXPECT_NEAR(r(0), 0.8, 1e-12);
+  EXPECT_NEAR(r(0), -0.8, 1e-12);
   EXPECT_NEAR(r(1), 0.01, 1e-12);
 }
 

@@ -70,8 +70,9 @@ Vector CameraLine::residual(const Vector& z, const Vector& h) const {
   if (std::abs(dgamma) <= 0.5 * M_PI) {
     r << z(0) - h(0), dgamma;
   } else {
-    // h is the same line as (-rho, gamma + pi), whose gamma is the closer one.
-    r << z(0) + h(0), wrapAngle(z(1) - h(1) - M_PI);
+    // z is the same line as (-rho, gamma + pi), whose gamma is the closer one: compare that form with h, so
+    // that the residual stays z' - h(x) with the Jacobian H of h (flipping h instead would need -H's rho row).
+    r << -z(0) - h(0), wrapAngle(z(1) - h(1) - M_PI);
   }
   return r;
 }
