@@ -1,6 +1,7 @@
 #include "dkff_localization/ros/localizer_core.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -80,7 +81,20 @@ void LocalizerCore::log(LogLevel level, const std::string& text) const {
 }
 
 void LocalizerCore::warn(const InputSlot& slot, const std::string& problem, double now_s) {
-  const std::string key = slot.params.name + "|" + problem;
+  // Throttled per input and kind of problem: the numbers in a text (stamps, ids, counts) make no new kind, or a
+  // stream of late or mismatched messages would warn once per message.
+  std::string key = slot.params.name + "|";
+  for (std::size_t i = 0; i < problem.size(); ++i) {
+    if (!std::isdigit(static_cast<unsigned char>(problem[i]))) {
+      key += problem[i];
+      continue;
+    }
+    key += '#';  // a number: digits with its point and exponent
+    while (i + 1 < problem.size() && (std::isdigit(static_cast<unsigned char>(problem[i + 1])) ||
+                                      std::string(".eE+-").find(problem[i + 1]) != std::string::npos)) {
+      ++i;
+    }
+  }
   auto it = last_warning_s_.find(key);
   if (it != last_warning_s_.end() && now_s - it->second < kWarnPeriodS && now_s >= it->second) return;
   last_warning_s_[key] = now_s;

@@ -114,6 +114,18 @@ TEST_F(RobustnessCoreTest, ABagLoopRepeatsStampsWithoutThemCountingAsDuplicates)
   EXPECT_EQ(core_->inputStats(1).invalid, 0u);
 }
 
+TEST_F(RobustnessCoreTest, WarningsAboutLateMessagesAreThrottledThoughTheirStampsDiffer) {
+  drive(10.0, 11.0);
+  for (int k = 0; k < 50; ++k) core_->addOdometry(1, odom(5.0 + 0.02 * k), 11.0);  // 6 s late: dropped
+  EXPECT_EQ(core_->filterStats(1).dropped_late, 50u);
+  std::size_t lines = 0;
+  for (std::size_t p = log_.find("dropped by the filter"); p != std::string::npos;
+       p = log_.find("dropped by the filter", p + 1)) {
+    ++lines;
+  }
+  EXPECT_EQ(lines, 1u);  // one per 5 s of ROS time, not one per message
+}
+
 TEST_F(RobustnessCoreTest, AMapWithAnUnusableProjectionKeepsTheOneInUse) {
   core_->setMap(map("local_cartesian", 49.0));
   for (int k = 0; k < 40; ++k) {  // pose mode starts at the first measurement; GPS then pulls it east
