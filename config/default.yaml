@@ -51,7 +51,9 @@ initialization:
   max_heading_time: 30.0    # [s] gps mode: fixes older than this are forgotten (vehicle standing). [default 30.0]
   position_stddev: 1.0      # [m] initial position stddev where the source gives none. [default 1.0]
   yaw_stddev: 0.1           # [rad] initial yaw stddev (pose mode, set_pose without covariance). [default 0.1]
-  velocity_stddev: 1.0      # [m/s] [default 1.0]
+  velocity_stddev: 10.0     # [m/s] horizontal velocity: the speed at the start is unknown; a small value makes
+                            # the filter reject the first odometry of a moving vehicle. [default 10.0]
+  vertical_velocity_stddev: 0.5  # [m/s] 3d: vertical velocity. [default 0.5]
   yaw_rate_stddev: 0.2      # [rad/s] [default 0.2]
   alpha_stddev: 0.05        # [rad] climb angle. [default 0.05]
   alpha_rate_stddev: 0.02   # [rad/s] [default 0.02]
@@ -75,7 +77,7 @@ map:
 #   name (required, unique), type (required: gps | odometry | imu | steering | road_height | points3d |
 #   camera_points | camera_lines), topic (required), queue_size [msgs, default 50],
 #   gate_probability: chi-square quantile of the Mahalanobis gate in [0, 1), 0 disables [default 0.999],
-#   max_iterations: iterated linearization steps [1..20, default 1],
+#   max_iterations: iterated linearization steps [1..20, default 1; 3 for camera_lines],
 #   fault_exclusion: exclude the filter while inconsistent with the master [default true],
 #   consistency_probability [default 0.999], exclusion_time [s, 2.0], readmission_time [s, 2.0], nis_window [s, 5.0].
 # Per type (defaults in brackets):

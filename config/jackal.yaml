@@ -13,6 +13,7 @@ initialization:
   heading_from_imu: imu
   position_stddev: 0.01     # [m] the start defines the origin
   velocity_stddev: 0.1      # [m/s] the robot stands at the start
+  vertical_velocity_stddev: 0.1   # [m/s]
 map:
   source: none
 motion:

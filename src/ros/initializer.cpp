@@ -27,7 +27,7 @@ core::Matrix Initializer::defaultCovariance() const {
   set(idx_.z, params_.position_stddev_m);
   set(idx_.vx, params_.velocity_stddev_mps);
   set(idx_.vy, params_.velocity_stddev_mps);
-  set(idx_.vz, params_.velocity_stddev_mps);
+  set(idx_.vz, params_.vertical_velocity_stddev_mps);
   set(idx_.yaw, params_.yaw_stddev_rad);
   set(idx_.yaw_rate, params_.yaw_rate_stddev_radps);
   set(idx_.alpha, params_.alpha_stddev_rad);

@@ -28,6 +28,8 @@ const char* inputTypeName(InputType type) {
 
 namespace {
 
+constexpr int kCameraLinesDefaultIterations = 3;
+
 const std::vector<std::string> kTypeNames = {"gps",         "odometry", "imu",           "steering",
                                              "road_height", "points3d", "camera_points", "camera_lines"};
 
@@ -67,6 +69,7 @@ void loadInitialization(const ParamReader& r, InitializationParams& p) {
   p.position_stddev_m = r.getPositive("position_stddev", p.position_stddev_m);
   p.yaw_stddev_rad = r.getPositive("yaw_stddev", p.yaw_stddev_rad);
   p.velocity_stddev_mps = r.getPositive("velocity_stddev", p.velocity_stddev_mps);
+  p.vertical_velocity_stddev_mps = r.getPositive("vertical_velocity_stddev", p.vertical_velocity_stddev_mps);
   p.yaw_rate_stddev_radps = r.getPositive("yaw_rate_stddev", p.yaw_rate_stddev_radps);
   p.alpha_stddev_rad = r.getPositive("alpha_stddev", p.alpha_stddev_rad);
   p.alpha_rate_stddev_radps = r.getPositive("alpha_rate_stddev", p.alpha_rate_stddev_radps);
@@ -108,6 +111,8 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
   p.queue_size = r.getInt("queue_size", p.queue_size);
   if (p.queue_size < 1) r.fail("queue_size", "must be >= 1");
   p.filter.name = p.name;
+  // The line model is strongly non-linear (paper eq 16-18): iterate its linearization unless told otherwise.
+  if (p.type == InputType::kCameraLines) p.filter.max_iterations = kCameraLinesDefaultIterations;
   loadFilterConfig(r, p.filter);
   loadTimeOffsetParams(r, p);
 

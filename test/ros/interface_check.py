@@ -142,10 +142,10 @@ class Interface(unittest.TestCase):
         f.position_covariance_type = NavSatFix.COVARIANCE_TYPE_DIAGONAL_KNOWN
         return f
 
-    def _set_pose(self, x, y, yaw, stddev_m=0.1, frame="map"):
+    def _set_pose(self, x, y, yaw, stddev_m=0.1, frame="map", stamp=None):
         req = SetPoseRequest()
         req.pose.header.frame_id = frame
-        req.pose.header.stamp = rospy.Time.now()
+        req.pose.header.stamp = stamp or rospy.Time.now()
         req.pose.pose.pose.position.x, req.pose.pose.pose.position.y = x, y
         req.pose.pose.pose.orientation.z, req.pose.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
         cov = [0.0] * 36
@@ -195,9 +195,9 @@ class Interface(unittest.TestCase):
         self.assertLess(abs(yaw - turned), 0.08, "yaw %.3f rad, turned %.3f rad" % (yaw, turned))
 
     def test_lane_line_corrects_the_lateral_offset(self):
-        # The vehicle drives along y = 0 at 5 m/s; the estimate starts 0.4 m to the left (a GPS-sized error).
+        # The vehicle drives along y = 0 at 5 m/s; the estimate starts 0.6 m to the left.
         start = rospy.Time.now()
-        self.assertTrue(self._set_pose(0.0, 0.4, 0.0, stddev_m=1.0).success)
+        self.assertTrue(self._set_pose(0.0, 0.6, 0.0, stddev_m=1.0).success)
         rate = rospy.Rate(20)
         for k in range(60):  # 3 s: odometry every tick, camera lines at 10 Hz
             stamp = rospy.Time.now()
@@ -215,7 +215,9 @@ class Interface(unittest.TestCase):
                 self.lines.publish(msg)
             rate.sleep()
         p = self._estimate_after(rospy.Time.now()).pose.pose.position
-        self.assertLess(abs(p.y), 0.15, "lateral offset still %.3f m" % p.y)
+        f = self._filter("lane_lines")
+        self.assertLess(abs(p.y), 0.15, "lateral offset still %.3f m (lane_lines used %d, gated %d, invalid %d, "
+                        "excluded %s)" % (p.y, f.used, f.rejected_gate, f.rejected_invalid, f.excluded))
         self.assertGreater(self._filter("lane_lines").used, 20)
 
     def test_tf_is_map_to_odom(self):
@@ -232,11 +234,16 @@ class Interface(unittest.TestCase):
         self.assertAlmostEqual(yaw_of(last.rotation), 0.3, delta=0.02)
 
     def test_set_pose_reset_and_initialpose(self):
-        self.assertTrue(self._set_pose(10.0, 20.0, 1.0).success)
+        # Stamped ahead of the clock: until then the output is the requested pose and covariance unpredicted.
+        stamp = rospy.Time.now() + rospy.Duration(0.5)
+        self.assertTrue(self._set_pose(10.0, 20.0, 1.0, stamp=stamp).success)
         est = self._estimate_after(rospy.Time.now())
-        self.assertAlmostEqual(est.pose.pose.position.x, 10.0, delta=0.05)
-        self.assertAlmostEqual(yaw_of(est.pose.pose.orientation), 1.0, delta=0.02)
-        self.assertAlmostEqual(est.pose.covariance[0], 0.01, delta=0.005)  # the request's covariance
+        self.assertAlmostEqual(est.header.stamp.to_sec(), stamp.to_sec(), delta=1e-6)
+        self.assertAlmostEqual(est.pose.pose.position.x, 10.0, delta=1e-6)
+        self.assertAlmostEqual(yaw_of(est.pose.pose.orientation), 1.0, delta=1e-6)
+        self.assertAlmostEqual(est.pose.covariance[0], 0.01, delta=1e-9)   # the request's covariance
+        self.assertAlmostEqual(est.pose.covariance[35], 1e-4, delta=1e-12)
+        time.sleep(0.6)
 
         wrong = self._set_pose(0.0, 0.0, 0.0, frame="odom")
         self.assertFalse(wrong.success)

@@ -189,9 +189,9 @@ TEST_F(LocalizerCoreTest, AYawRateTurnsTheHeading) {
 TEST_F(LocalizerCoreTest, ALaneLineCorrectsTheLateralOffset) {
   tree_["initialization"]["mode"] = "pose";
   makeCore();
-  // Two lane lines along x at y = +-1.75 m; the vehicle drives along y = 0, the estimate starts 0.4 m off (a
-  // GPS-sized error; from 0.6 m on, the single-step EKF update of these very precise lines can converge to a
-  // wrong solution, see docs/NODE.md).
+  // Two lane lines along x at y = +-1.75 m; the vehicle drives along y = 0, the estimate starts 0.6 m off and
+  // 0.02 rad off in yaw. The lines pass through the principal point (rho = 0): both (rho, gamma) forms of the
+  // same line are sent, and the yaw error makes the rho residual matter.
   HdMap map;
   map.header.frame_id = "map";
   for (int side = 0; side < 2; ++side) {
@@ -214,7 +214,7 @@ TEST_F(LocalizerCoreTest, ALaneLineCorrectsTheLateralOffset) {
   info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   info.P = {1000, 0, 640, 0, 0, 1000, 360, 0, 0, 0, 1, 0};
   core_->addCameraInfo(3, info);
-  setPose(10.0, 0.0, 0.4, 0.0, 1.0);
+  setPose(10.0, 0.0, 0.6, 0.02, 1.0);
 
   core::Matrix3 R_base_optical;
   R_base_optical << 0, 0, 1, -1, 0, 0, 0, -1, 0;
@@ -242,7 +242,7 @@ TEST_F(LocalizerCoreTest, ALaneLineCorrectsTheLateralOffset) {
       ImageLine l;
       l.map_id = side == 0 ? 1001 : 0;  // one by id, one associated by the localizer
       l.rho = h(0);
-      l.gamma = h(1);
+      l.gamma = k % 2 ? h(1) : core::wrapAngle(h(1) + M_PI);  // both forms of the same line (rho ~ 0)
       l.covariance = {4.0, 0, 0, 1e-5};
       // The detected segment's endpoints (they choose the polyline segment).
       const core::ProjectionMatrix pm = cam->projection(truth, idx_);
@@ -257,6 +257,7 @@ TEST_F(LocalizerCoreTest, ALaneLineCorrectsTheLateralOffset) {
   }
   const core::Vector x = state(13.0);
   EXPECT_NEAR(x(idx_.y), 0.0, 0.1) << log_;
+  EXPECT_NEAR(x(idx_.yaw), 0.0, 0.005);
   EXPECT_GT(core_->filterStats(3).used, 30u);
 }
 

@@ -52,6 +52,7 @@ TEST(Parameters, DefaultsOfAMinimalConfig) {
   EXPECT_TRUE(p.inputs[2].use_pitch_rate);     // 3d default
   EXPECT_EQ(p.inputs[1].filter.name, "odom");
   EXPECT_DOUBLE_EQ(p.inputs[1].filter.gate_probability, 0.999);
+  EXPECT_EQ(p.inputs[1].filter.max_iterations, 1);
   EXPECT_FALSE(p.carProfile());                // auto without steering -> skid
   EXPECT_EQ(p.motion.profile, core::VehicleProfile::kSkid);
 }
@@ -71,6 +72,15 @@ TEST(Parameters, SteeringInputSelectsTheCarProfile) {
   EXPECT_EQ(p.motion.profile, core::VehicleProfile::kCar);
   tree["vehicle_profile"] = "skid";
   EXPECT_FALSE(loadLocalizerParams(tree, nullptr).carProfile());
+}
+
+TEST(Parameters, CameraLinesIterateTheirLinearizationByDefault) {
+  XmlRpcValue tree = minimalTree();
+  tree["inputs"][2] = input("lines", "camera_lines", "camera/lane_lines");
+  tree["inputs"][2]["camera_info_topic"] = "camera/camera_info";
+  EXPECT_EQ(loadLocalizerParams(tree, nullptr).inputs[2].filter.max_iterations, 3);
+  tree["inputs"][2]["max_iterations"] = 1;
+  EXPECT_EQ(loadLocalizerParams(tree, nullptr).inputs[2].filter.max_iterations, 1);
 }
 
 TEST(Parameters, MisspelledKeysAreReported) {

@@ -72,7 +72,10 @@ struct InitializationParams {
   /// Standard deviations of the initial state (sqrt of the diagonal of the initial covariance).
   double position_stddev_m = 1.0;         ///< [m] used when the source gives none (pose mode, set_pose)
   double yaw_stddev_rad = 0.1;            ///< [rad] pose mode / set_pose without covariance
-  double velocity_stddev_mps = 1.0;       ///< [m/s]
+  /// [m/s] horizontal velocity: large, the start speed is unknown (a smaller one gates the first odometry
+  /// of a moving vehicle).
+  double velocity_stddev_mps = 10.0;
+  double vertical_velocity_stddev_mps = 0.5;  ///< [m/s] 3d: vertical velocity (v sin(alpha))
   double yaw_rate_stddev_radps = 0.2;     ///< [rad/s]
   double alpha_stddev_rad = 0.05;         ///< [rad] climb angle
   double alpha_rate_stddev_radps = 0.02;  ///< [rad/s]
