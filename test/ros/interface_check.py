@@ -16,6 +16,7 @@ from geometry_msgs.msg import Point, PoseWithCovarianceStamped, TransformStamped
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo, Imu, NavSatFix, NavSatStatus
 from std_srvs.srv import Empty
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from tf2_msgs.msg import TFMessage
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -39,6 +40,8 @@ class Interface(unittest.TestCase):
         rospy.Subscriber("odometry/filtered", Odometry, cls._on_odom, queue_size=100)
         rospy.Subscriber(NODE + "/local_filters", LocalFilterStatusArray, cls._on_status, queue_size=10)
         rospy.Subscriber("/tf", TFMessage, cls._on_tf, queue_size=100)
+        cls.diagnostics = {}
+        rospy.Subscriber("/diagnostics", DiagnosticArray, cls._on_diagnostics, queue_size=10)
         cls.gps = rospy.Publisher("gps/fix", NavSatFix, queue_size=10)
         cls.odom = rospy.Publisher("wheel/odom", Odometry, queue_size=10)
         cls.imu = rospy.Publisher("imu/data", Imu, queue_size=10)
@@ -72,6 +75,11 @@ class Interface(unittest.TestCase):
     @classmethod
     def _on_status(cls, msg):
         cls.status = msg
+
+    @classmethod
+    def _on_diagnostics(cls, msg):
+        for status in msg.status:
+            cls.diagnostics[status.name] = (rospy.Time.now(), status)
 
     @classmethod
     def _on_tf(cls, msg):
@@ -270,6 +278,27 @@ class Interface(unittest.TestCase):
         self.assertAlmostEqual(est.pose.pose.position.x, -5.0, delta=0.05)
         self.assertAlmostEqual(est.pose.pose.position.y, 7.0, delta=0.05)
         self.assertAlmostEqual(yaw_of(est.pose.pose.orientation), -2.0, delta=0.02)
+
+    def test_diagnostics_report_every_input(self):
+        self.assertTrue(self._set_pose(0.0, 0.0, 0.0).success)
+        start = rospy.Time.now()
+        rate = rospy.Rate(50)
+        for _ in range(75):
+            self.odom.publish(self._odom_msg(0.0))
+            rate.sleep()
+
+        def fresh(name):
+            entry = next((v for k, v in self.diagnostics.items() if k.endswith(name)), None)
+            return entry[1] if entry and entry[0] > start + rospy.Duration(1.0) else None
+        odom = wait_for(lambda: fresh("input wheel_odometry"), 5.0)
+        self.assertIsNotNone(odom, "no /diagnostics status for wheel_odometry: %s" % list(self.diagnostics))
+        self.assertEqual(odom.level, DiagnosticStatus.OK, odom.message)
+        values = {kv.key: kv.value for kv in odom.values}
+        self.assertGreater(float(values["rate [Hz]"]), 5.0)
+        for key in ("stamp lag of the last message [s]", "rejected as invalid", "rejected by the gate", "excluded"):
+            self.assertIn(key, values)
+        for name in ("input gps", "input imu", "input lane_lines", "filter"):
+            self.assertIsNotNone(fresh(name), name)
 
     def test_bad_input_is_counted_and_harmless(self):
         self.assertTrue(self._set_pose(0.0, 0.0, 0.0).success)
