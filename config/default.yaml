@@ -47,7 +47,8 @@ initialization:
   pose: [0.0, 0.0, 0.0, 0.0]     # pose mode: [x [m], y [m], z [m], yaw [rad]] in map_frame. [default zeros]
   heading_from_imu: ""      # name of an imu input whose first orientation gives the initial yaw (and climb
                             # angle), e.g. an IMU with a magnetometer; "" = yaw from pose / the GPS track. [default ""]
-  heading_distance: 3.0     # [m] gps mode: the antenna must move this far to derive the heading. [default 3.0]
+  heading_distance: 15.0    # [m] gps mode: the antenna must move this far; the heading is a line fit through
+                            # the fixes, carried to the track's end by the measured yaw rate. [default 15.0]
   max_heading_time: 30.0    # [s] gps mode: fixes older than this are forgotten (vehicle standing). [default 30.0]
   position_stddev: 1.0      # [m] initial position stddev where the source gives none. [default 1.0]
   yaw_stddev: 0.1           # [rad] initial yaw stddev (pose mode, set_pose without covariance). [default 0.1]

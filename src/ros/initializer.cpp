@@ -12,6 +12,7 @@ Initializer::Initializer(const InitializationParams& params, const core::StateIn
 
 void Initializer::reset() {
   fixes_.clear();
+  yaw_rates_.clear();
   imu_attitude_.reset();
 }
 
@@ -74,33 +75,76 @@ std::optional<InitialState> Initializer::addGpsFix(double stamp_s, const GpsFixI
   if (!fixes_.empty() && stamp_s < fixes_.back().stamp_s) fixes_.clear();
   fixes_.push_back({stamp_s, fix});
   while (fixes_.size() > 1 && stamp_s - fixes_.front().stamp_s > params_.max_heading_time_s) fixes_.pop_front();
+  const double distance = (fix.antenna_map_m - fixes_.front().fix.antenna_map_m).head<2>().norm();
+  if (distance < params_.heading_distance_m || fixes_.size() < 3) return std::nullopt;
 
-  const Fix& first = fixes_.front();
-  const core::Vector3 d = fix.antenna_map_m - first.fix.antenna_map_m;
-  const double distance = d.head<2>().norm();
-  const double dt = stamp_s - first.stamp_s;
-  if (distance < params_.heading_distance_m || dt <= 0.0) return std::nullopt;
+  // Least-squares line p(t) = p_mean + v (t - t_mean) through the fixes.
+  double t_mean = 0.0;
+  core::Vector3 p_mean = core::Vector3::Zero();
+  core::Matrix3 cov_mean = core::Matrix3::Zero();
+  for (const auto& f : fixes_) {
+    t_mean += f.stamp_s;
+    p_mean += f.fix.antenna_map_m;
+    cov_mean += f.fix.covariance_m2;
+  }
+  const double n = static_cast<double>(fixes_.size());
+  t_mean /= n;
+  p_mean /= n;
+  cov_mean /= n;
+  double stt = 0.0;
+  core::Vector3 spt = core::Vector3::Zero();
+  for (const auto& f : fixes_) {
+    stt += (f.stamp_s - t_mean) * (f.stamp_s - t_mean);
+    spt += (f.stamp_s - t_mean) * (f.fix.antenna_map_m - p_mean);
+  }
+  if (!(stt > 0.0)) return std::nullopt;
+  const core::Vector3 v = spt / stt;
+  const double speed_h = v.head<2>().norm();
+  const Eigen::Matrix2d cov_v = cov_mean.topLeftCorner<2, 2>() / stt;  // of the fitted horizontal velocity
 
-  const double yaw = std::atan2(d.y(), d.x());
-  // 3d: climb angle from the same track; the altitude of GPS is noisy, so it gets the configured stddev.
-  const double alpha = idx_.alpha >= 0 ? std::atan2(d.z(), distance) : 0.0;
-  const double speed = d.norm() / dt;
+  // Heading at the middle of the track, carried to its end by the mean measured yaw rate.
+  double rate_sum = 0.0;
+  int rate_count = 0;
+  for (const auto& w : yaw_rates_) {
+    if (w.first >= t_mean && w.first <= stamp_s) rate_sum += w.second, ++rate_count;
+  }
+  const double half_track_s = stamp_s - t_mean;
+  const double turn_rad = rate_count > 0 ? rate_sum / rate_count * half_track_s : 0.0;
+  const double yaw_mid = std::atan2(v.y(), v.x());
+  const double yaw = core::wrapAngle(yaw_mid + turn_rad);
+  const double alpha = idx_.alpha >= 0 ? std::atan2(v.z(), speed_h) : 0.0;
   const core::Matrix3 R = (Eigen::AngleAxisd(yaw, core::Vector3::UnitZ()) *
                            Eigen::AngleAxisd(-alpha, core::Vector3::UnitY())).toRotationMatrix();
-  InitialState s = makeState(stamp_s, fix.antenna_map_m - R * fix.lever_arm_m, yaw, alpha, speed);
+  InitialState s = makeState(stamp_s, fix.antenna_map_m - R * fix.lever_arm_m, yaw, alpha, v.norm());
 
-  const int n = idx_.z >= 0 ? 3 : 2;
+  const int np = idx_.z >= 0 ? 3 : 2;
   const int cols[3] = {idx_.x, idx_.y, idx_.z};
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) s.P(cols[i], cols[j]) = fix.covariance_m2(i, j);
+  for (int i = 0; i < np; ++i) {
+    for (int j = 0; j < np; ++j) s.P(cols[i], cols[j]) = fix.covariance_m2(i, j);
   }
-  // Heading error: cross-track errors of both ends over the track length (small-angle).
-  const core::Vector2 across(-std::sin(yaw), std::cos(yaw));
-  const double var_across = across.dot(first.fix.covariance_m2.topLeftCorner<2, 2>() * across) +
-                            across.dot(fix.covariance_m2.topLeftCorner<2, 2>() * across);
-  s.P(idx_.yaw, idx_.yaw) = std::max(var_across / (distance * distance), 1e-6);
+  // Heading: the fit's cross-track velocity error over the speed, plus the turn correction's uncertainty
+  // (without yaw rates the whole half-track turn is unknown).
+  const core::Vector2 across(-std::sin(yaw_mid), std::cos(yaw_mid));
+  const double var_yaw_fit = across.dot(cov_v * across) / std::max(speed_h * speed_h, 1e-6);
+  const double turn_sigma = rate_count > 0 ? 0.2 * std::abs(turn_rad) + 0.01 : 0.3;
+  s.P(idx_.yaw, idx_.yaw) = std::max(var_yaw_fit + turn_sigma * turn_sigma, 1e-4);
+  // The velocity is known from the fit (four times its variance, for the unmodelled curvature of the track).
+  const Eigen::Matrix2d cov_v_state = 4.0 * cov_v + 0.25 * Eigen::Matrix2d::Identity();
+  s.P(idx_.vx, idx_.vx) = cov_v_state(0, 0);
+  s.P(idx_.vy, idx_.vy) = cov_v_state(1, 1);
+  s.P(idx_.vx, idx_.vy) = s.P(idx_.vy, idx_.vx) = cov_v_state(0, 1);
   fixes_.clear();
+  yaw_rates_.clear();
   return s;
+}
+
+void Initializer::addYawRate(double stamp_s, double yaw_rate_radps) {
+  if (!std::isfinite(stamp_s) || !std::isfinite(yaw_rate_radps)) return;
+  yaw_rates_.emplace_back(stamp_s, yaw_rate_radps);
+  while (!yaw_rates_.empty() && (yaw_rates_.front().first < stamp_s - params_.max_heading_time_s ||
+                                 yaw_rates_.front().first > stamp_s + params_.max_heading_time_s)) {
+    yaw_rates_.pop_front();
+  }
 }
 
 std::optional<InitialState> Initializer::atConfiguredPose(double stamp_s) const {

@@ -194,7 +194,11 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
   // The fixed time offset applies before ordering: the measurement describes the vehicle at stamp + offset.
   const double t_s = c.stamp_s + slot.params.time_offset_s;
   if (!initialized() && params_.initialization.mode == "pose") maybeInitializeAtPose(t_s);
-  if (!initialized()) return;
+  if (!initialized()) {
+    // The GPS track's heading is that of its middle: the measured yaw rate carries it to the track's end.
+    if (auto w = yawRateOf(slot.params, c.measurements.front())) initializer_.addYawRate(t_s, *w);
+    return;
+  }
   for (auto& m : c.measurements) {
     if (time_offsets_) core::wrapForTimeOffsets(m, time_offsets_, slot.offset_state);
     if (!dkff_->addMeasurement(slot.filter_id, t_s, std::move(m))) {
@@ -204,6 +208,14 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
       warn(slot, s.str(), now_s);
     }
   }
+}
+
+std::optional<double> LocalizerCore::yawRateOf(const InputParams& p, const core::Measurement& m) {
+  // z layouts of OdometryTwist (speed, yaw rate, lateral) and Imu (yaw rate, pitch rate, accel).
+  if (!p.use_yaw_rate || m.z.size() == 0) return std::nullopt;
+  if (p.type == InputType::kOdometry) return m.z(p.use_speed ? 1 : 0);
+  if (p.type == InputType::kImu) return m.z(0);
+  return std::nullopt;
 }
 
 void LocalizerCore::maybeInitializeAtPose(double stamp_s) {

@@ -138,7 +138,7 @@ class LocalizerCoreTest : public ::testing::Test {
 TEST_F(LocalizerCoreTest, GpsTrackInitializesWithTheHeadingOfMotion) {
   makeCore();
   const double yaw = 0.8, speed = 5.0;
-  for (int k = 0; k < 20 && !core_->initialized(); ++k) {
+  for (int k = 0; k < 60 && !core_->initialized(); ++k) {
     const double t = 100.0 + 0.1 * k;
     const core::Vector3 base(speed * 0.1 * k * std::cos(yaw), speed * 0.1 * k * std::sin(yaw), 0.0);
     const core::Vector3 antenna = base + Eigen::AngleAxisd(yaw, core::Vector3::UnitZ()) * kGpsLever;
@@ -150,8 +150,33 @@ TEST_F(LocalizerCoreTest, GpsTrackInitializesWithTheHeadingOfMotion) {
   EXPECT_NEAR(x(idx_.yaw), yaw, 0.05);
   const double travelled = std::hypot(x(idx_.x), x(idx_.y));
   EXPECT_NEAR(std::atan2(x(idx_.y), x(idx_.x)), yaw, 0.05);
-  EXPECT_GT(travelled, 3.0 - 0.3);  // heading_distance default: 3 m of track
+  EXPECT_GT(travelled, 15.0 - 0.6);  // heading_distance default: 15 m of track
   EXPECT_NEAR(std::hypot(x(idx_.vx), x(idx_.vy)), speed, 0.5);
+}
+
+TEST_F(LocalizerCoreTest, GpsTrackInACurveUsesTheYawRate) {
+  // A 25 m radius circle at 5 m/s (0.2 rad/s): the 15 m track turns by 0.6 rad; its chord direction is the
+  // heading at the middle, 0.3 rad behind. The IMU's yaw rate carries it to the end.
+  makeCore();
+  const double radius = 25.0, speed = 5.0, w = speed / radius;
+  double t = 100.0;
+  for (int k = 0; k < 600 && !core_->initialized(); ++k, t += 0.01) {
+    core_->addImu(2, imuMsg(t, w), t);
+    if (k % 10 == 0) {
+      const double yaw = w * (t - 100.0);
+      const core::Vector3 base(radius * std::sin(yaw), radius * (1.0 - std::cos(yaw)), 0.0);
+      core_->addGps(0, fixAt(t, base + Eigen::AngleAxisd(yaw, core::Vector3::UnitZ()) * kGpsLever), t);
+    }
+    core_->update(t);
+  }
+  ASSERT_TRUE(core_->initialized()) << log_;
+  core::Vector x;
+  core::Matrix P;
+  ASSERT_TRUE(core_->estimate(core_->inputStats(0).last_stamp_s, x, P));
+  const double true_yaw = w * (core_->inputStats(0).last_stamp_s - 100.0);
+  EXPECT_GT(true_yaw, 0.5);
+  EXPECT_NEAR(x(idx_.yaw), true_yaw, 0.05);
+  EXPECT_LT(std::sqrt(P(idx_.yaw, idx_.yaw)), 0.1);
 }
 
 TEST_F(LocalizerCoreTest, AGpsFixPullsThePosition) {

@@ -29,8 +29,13 @@ class Initializer {
   void reset();
 
   /// "gps" mode: the first fixes define the start. Returns the initial state once the antenna has moved
-  /// heading_distance [m] (heading from the track), or at once when an IMU attitude is known.
+  /// heading_distance [m], or at once when an IMU attitude is known. The velocity is a least-squares line fit
+  /// through the track's fixes; its direction is the heading at the track's middle, which the yaw rates of
+  /// addYawRate() carry to its end (a curve would otherwise bias the start heading).
   std::optional<InitialState> addGpsFix(double stamp_s, const GpsFixInMap& fix);
+
+  /// A yaw rate [rad/s] measured at stamp_s before initialization (odometry, IMU).
+  void addYawRate(double stamp_s, double yaw_rate_radps);
 
   /// Attitude of an IMU orientation (for heading_from_imu). Kept until reset().
   void setImuAttitude(double yaw_rad, double alpha_rad);
@@ -58,6 +63,7 @@ class Initializer {
   InitializationParams params_;
   core::StateIndex idx_;
   std::deque<Fix> fixes_;
+  std::deque<std::pair<double, double>> yaw_rates_;  ///< (stamp [s], yaw rate [rad/s])
   std::optional<std::pair<double, double>> imu_attitude_;  ///< yaw, alpha [rad]
 };
 

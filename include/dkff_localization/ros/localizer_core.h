@@ -116,6 +116,8 @@ class LocalizerCore {
   void submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert);
   void apply(std::size_t input, Conversion c, double now_s);
   void maybeInitializeAtPose(double stamp_s);
+  /// The yaw rate [rad/s] a measurement of an odometry or IMU input carries, if it uses one.
+  static std::optional<double> yawRateOf(const InputParams& p, const core::Measurement& m);
   void initialize(const InitialState& s, const std::string& how);
   void warn(const InputSlot& slot, const std::string& problem, double now_s);
   void log(LogLevel level, const std::string& text) const;

@@ -67,7 +67,9 @@ struct InitializationParams {
   /// "pose" mode: name of an IMU input whose first orientation gives yaw (and the climb angle), e.g. an
   /// IMU with a magnetometer; empty = use pose[3].
   std::string heading_from_imu;
-  double heading_distance_m = 3.0;        ///< [m] "gps" mode: GPS track length used to derive the heading
+  /// [m] "gps" mode: GPS track length used to derive the heading (a line fit through its fixes: with 0.5 m
+  /// fixes at 10 Hz and 10 m/s, 15 m give about 0.03 rad)
+  double heading_distance_m = 15.0;
   double max_heading_time_s = 30.0;       ///< [s] "gps" mode: restart the track when it takes longer
   /// Standard deviations of the initial state (sqrt of the diagonal of the initial covariance).
   double position_stddev_m = 1.0;         ///< [m] used when the source gives none (pose mode, set_pose)
