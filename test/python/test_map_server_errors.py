@@ -2,50 +2,14 @@
 import os
 import pathlib
 import signal
-import socket
 import subprocess
-import time
 
 import pytest
-import rosgraph
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 NODE = REPO / "nodes" / "map_server"
 GOOD_YAML = "projection: utm\norigin: {latitude: 49.0, longitude: 8.4}\n" \
             "polylines: [{id: 1, type: line_thin, points: [[0, 0, 0], [1, 0, 0]]}]\n"
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def ros_env(tmp_path_factory):
-    """A roscore of our own on a free port, stopped at the end; the environment that points nodes at it."""
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}",
-               ROS_HOME=str(tmp_path_factory.mktemp("ros_home")), PYTHONUNBUFFERED="1")
-    core = subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 30.0
-    while True:
-        try:
-            rosgraph.Master("/map_server_error_test", master_uri=env["ROS_MASTER_URI"]).getPid()
-            break
-        except Exception:  # not up yet
-            if time.monotonic() > deadline or core.poll() is not None:
-                os.killpg(core.pid, signal.SIGKILL)
-                pytest.fail(f"roscore did not come up on port {port}")
-            time.sleep(0.2)
-    yield env
-    os.killpg(core.pid, signal.SIGINT)
-    try:
-        core.wait(timeout=15)
-    except subprocess.TimeoutExpired:
-        os.killpg(core.pid, signal.SIGKILL)
-        core.wait()
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,6 @@
 """The simulator node on a real roscore: every topic at its rate, sane values, TF, /clock, clean errors."""
 import json
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -18,30 +17,6 @@ RATES_HZ = {"gps/fix": 10, "wheel/odom": 50, "imu/data": 100, "vehicle/steering_
 
 pytestmark = pytest.mark.skipif(subprocess.run(["which", "roscore"], capture_output=True).returncode != 0,
                                 reason="roscore is not installed")
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
-
-
-@pytest.fixture(scope="module")
-def ros_env(tmp_path_factory):
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI=f"http://localhost:{port}",
-               ROS_HOME=str(tmp_path_factory.mktemp("ros_home")), PATH="/usr/bin:" + os.environ.get("PATH", ""))
-    core = subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 30.0
-    while subprocess.run(["rosparam", "list"], env=env, capture_output=True).returncode != 0:
-        if time.monotonic() > deadline or core.poll() is not None:
-            core.terminate()
-            pytest.fail("roscore did not come up")
-        time.sleep(0.5)
-    yield env
-    core.terminate()
-    core.wait(timeout=20)
 
 
 def simulator(env, *args, timeout=120):
