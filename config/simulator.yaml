@@ -43,6 +43,8 @@ sensors:
     enabled: true
     rate_hz: 10.0                 # [Hz] [default 10.0]
     latency_s: 0.0                # [s] delivery delay after the stamp. [default 0.0]
+    stamp_latency_s: 0.0          # [s] stale data: stamped this much after the instant the fix describes
+                                  # (stamped at reception; docs/LATENCY.md). Every sensor has it. [default 0.0]
     frame_id: gps                 # [default gps]
     mount: {xyz: [1.0, 0.0, 1.8], rpy: [0.0, 0.0, 0.0]}   # [m], [rad] base_link -> gps. [default as shown]
     sigma_horizontal_m: 0.5       # [m] white noise per horizontal axis. [default 0.5]
@@ -103,6 +105,7 @@ sensors:
     enabled: true
     rate_hz: 10.0                 # [Hz] [default 10.0]
     latency_s: 0.0                # [s] [default 0.0]
+    stamp_latency_s: 0.0          # [s] exposure -> stamp (a pipeline stamping on output). [default 0.0]
     frame_id: camera              # body-like camera frame (x forward). [default camera]
     optical_frame_id: camera_optical   # z forward, x right, y down; header of all camera topics. [default camera_optical]
     mount: {xyz: [1.5, 0.0, 1.4], rpy: [0.0, 0.05, 0.0]}  # [m], [rad]; pitch 0.05 = tilted 2.9 deg down. [default as shown]

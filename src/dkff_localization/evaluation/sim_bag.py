@@ -33,7 +33,7 @@ class FeatureSelection:
 
     def apply(self, scenario, m):
         """A thinned copy of record m (m itself is not changed)."""
-        m = Measurement(m.sensor, m.stamp, m.frame_id, dict(m.data))
+        m = Measurement(m.sensor, m.stamp, m.frame_id, dict(m.data), m.true_stamp)
         if m.sensor == "lidar" and self.lidar_points is not None:
             dets = [d for d in m.data["detections"] if d["true_id"] != 0]
             dets.sort(key=lambda d: float(np.linalg.norm(d["position"])))
@@ -41,7 +41,7 @@ class FeatureSelection:
         elif m.sensor == "camera":
             if self.camera_points is not None and m.data.get("points") is not None:
                 cam = scenario.sensor("camera")
-                origin = cam.pose(scenario.trajectory.state(m.stamp)).t
+                origin = cam.pose(scenario.trajectory.state(m.describes_s)).t
                 where = dict(zip(cam.landmark_ids.tolist(), cam.landmark_positions))
                 pts = [p for p in m.data["points"] if p["true_id"] != 0]
                 pts.sort(key=lambda p: float(np.linalg.norm(where[p["true_id"]] - origin)))

@@ -146,7 +146,8 @@ class Scenario:
     def events(self):
         """Yields (publish_time [s], Measurement or None for a clock tick) in time order up to the duration.
 
-        Sensors sample at k / rate_hz; a measurement is delivered latency_s after its stamp.
+        Sensors sample at k / rate_hz; a measurement describes that instant, is stamped stamp_latency_s later
+        and delivered latency_s after its stamp.
         """
         due = [(0.0, k, x, 0) for k, x in enumerate(self.sensors)]
         heapq.heapify(due)
@@ -170,7 +171,9 @@ class Scenario:
                     cached_t, cached_state = t, self.trajectory.state(t)
                 m = sensor.measure(t, cached_state)
                 if m is not None:
-                    heapq.heappush(pending, (t + sensor.latency_s, sequence, m))
+                    if sensor.stamp_latency_s > 0.0:   # stamped late: on reception of a stale measurement
+                        m.true_stamp, m.stamp = t, t + sensor.stamp_latency_s
+                    heapq.heappush(pending, (m.stamp + sensor.latency_s, sequence, m))
                     sequence += 1
             else:
                 t, _, m = heapq.heappop(pending)

@@ -1,11 +1,12 @@
 """Vehicle sensor models: GPS, wheel odometry, IMU, steering angle, road height ahead, ground truth.
 
-Each sensor has a rate [Hz], on/off, a latency [s] (stamped at measurement time, delivered later), its own
-seeded RNG and white Gaussian noise plus the listed biases. They read the true state (trajectory.TrueState)
+Each sensor has a rate [Hz], on/off, a latency [s] (stamped at measurement time, delivered later), a stamp
+latency [s] (stamped that much after the instant the data describe: a stale measurement), its own seeded RNG and white Gaussian noise plus the listed biases. They read the true state (trajectory.TrueState)
 and return plain measurement records; the ROS node turns them into messages. The camera and the 3D landmark
 sensor live in camera.py and detections.py.
 """
 from dataclasses import dataclass, field
+from typing import Optional
 import zlib
 
 import numpy as np
@@ -23,13 +24,19 @@ def sensor_rng(seed, name):
 @dataclass
 class Measurement:
     sensor: str
-    stamp: float                      # [s] simulation time of the measurement
+    stamp: float                      # [s] simulation time on the measurement's header
     frame_id: str
     data: dict = field(default_factory=dict)
+    true_stamp: Optional[float] = None  # [s] instant the data describe when stamped late; None = stamp
+
+    @property
+    def describes_s(self):
+        """[s] the instant the data describe (stamp - stamp_latency_s)."""
+        return self.stamp if self.true_stamp is None else self.true_stamp
 
 
 class Sensor:
-    """Common parameters: enabled, rate_hz, latency_s, frame_id, mount {xyz [m], rpy [rad]}."""
+    """Common parameters: enabled, rate_hz, latency_s, stamp_latency_s, frame_id, mount {xyz [m], rpy [rad]}."""
     default_rate_hz = 10.0
     default_frame = "base_link"
     default_mount = None
@@ -39,6 +46,8 @@ class Sensor:
         self.enabled = section.boolean("enabled", True)
         self.rate_hz = section.number("rate_hz", self.default_rate_hz, positive=True)
         self.latency_s = section.number("latency_s", 0.0, minimum=0.0)
+        # A stale measurement (issue 8): the data describe t, the header says t + stamp_latency_s.
+        self.stamp_latency_s = section.number("stamp_latency_s", 0.0, minimum=0.0)
         self.frame_id = section.text("frame_id", self.default_frame)
         self.mount = mount_from_dict(section.raw("mount", self.default_mount), f"{section.where}.mount") \
             if self.default_mount is not None else Transform()
