@@ -1,0 +1,37 @@
+# Localizer configuration of test/ros/robustness_faults.test (loaded over config/default.yaml): GPS, wheel
+# odometry, IMU, steering and camera lane lines on the demo town, so that pausing the camera and GPS leaves
+# dead reckoning (the covariance must grow) and a GPS offset has no map-based filter contradicting it.
+model: 3d
+vehicle_profile: car
+motion:
+  wheelbase: 2.8
+initialization:
+  mode: gps
+map:
+  source: topic
+inputs:
+  - name: gps
+    type: gps
+    topic: gps/fix
+  - name: wheel_odometry
+    type: odometry
+    topic: wheel/odom
+    use_lateral_velocity: true
+  - name: imu
+    type: imu
+    topic: imu/data
+    use_longitudinal_accel: true
+  - name: steering
+    type: steering
+    topic: vehicle/steering_angle
+  - name: lidar_landmarks
+    type: points3d
+    topic: lidar/landmarks
+    max_range: 60.0
+  - name: camera_lane_lines
+    type: camera_lines
+    topic: camera/lane_lines
+    camera_info_topic: camera/camera_info
+    max_range: 50.0
+    polyline_types: [line_thin, line_thick, stop_line]
+    max_iterations: 2
