@@ -21,6 +21,10 @@ time_jump_threshold: 1.0    # [s] the ROS clock going back by more than this res
 diagnostics_window: 5.0     # [s] window of the per-input message rate in /diagnostics. [default 5.0]
 unmodelled_variance: 0.01   # variance reported in odometry/filtered for components the model lacks (roll;
                             # z and pitch in 2d; their rates) [m^2, rad^2, (m/s)^2, (rad/s)^2]. [default 0.01]
+time_offsets_file: ""       # where ~save_time_offsets and shutdown (and dkff_replay at the bag's end) write the
+                            # current time offsets as `time_offset_seeds`; load that file over this configuration
+                            # to seed the next run. "" = not written on shutdown. [default ""]
+# time_offset_seeds: {gps: -0.12}   # [s] per input name: replaces that input's time_offset (written by the above)
 centralized: false          # true: every input in ONE local filter, which makes the DKFF exactly a centralized EKF
                             # (the first input's gate/fault options apply to all); for comparisons. [default false]
 
@@ -81,6 +85,11 @@ map:
 #   max_iterations: iterated linearization steps [1..20, default 1; 3 for camera_lines],
 #   fault_exclusion: exclude the filter while inconsistent with the master [default true],
 #   consistency_probability [default 0.999], exclusion_time [s, 2.0], readmission_time [s, 2.0], nis_window [s, 5.0].
+#   Sensor latency (docs/LATENCY.md): time_offset [s, 0.0: measurement time = stamp + time_offset, so data
+#   0.15 s older than their stamp are -0.15; in [-10, 10]], estimate_time_offset [false: estimate a correction d
+#   online with the vehicle state], time_offset_stddev [s, 0.1: prior stddev of d, its mean is 0],
+#   time_offset_bound [s, 0.5: |d| is clamped to it, >= time_offset_stddev], time_offset_process_noise
+#   [s^2/s, 1e-6: random-walk density of d]. Keep out_of_order_window > the largest latency + transport delay.
 # Per type (defaults in brackets):
 #   gps:      use_altitude [true in 3d, must be false in 2d], position_variance [m^2, 25.0: when the fix's
 #             covariance_type is UNKNOWN]
@@ -100,6 +109,9 @@ inputs:
   - name: gps
     type: gps
     topic: gps/fix
+    # time_offset: 0.0             # [s] e.g. -0.12 for fixes that describe the vehicle 0.12 s before their stamp
+    # estimate_time_offset: false  # true: estimate the remaining offset online (~local_filters shows it)
+    # time_offset_stddev: 0.1      # [s] prior stddev of that estimate
   - name: wheel_odometry
     type: odometry
     topic: wheel/odom

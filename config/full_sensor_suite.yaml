@@ -13,6 +13,8 @@ inputs:
   - name: gps
     type: gps
     topic: gps/fix
+    # time_offset: -0.1          # [s] fix latency, when known (docs/LATENCY.md) [default 0.0]
+    # estimate_time_offset: true # estimate it online (turns and speed changes make it observable) [default false]
   - name: wheel_odometry
     type: odometry
     topic: wheel/odom
@@ -36,6 +38,7 @@ inputs:
     topic: camera/landmarks
     camera_info_topic: camera/camera_info
     max_range: 90.0
+    # time_offset: -0.05         # [s] exposure -> stamp of the detection pipeline [default 0.0]
   - name: camera_lane_lines
     type: camera_lines
     topic: camera/lane_lines

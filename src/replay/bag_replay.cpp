@@ -17,6 +17,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "dkff_localization/ros/time_offset_seeds.h"
+
 namespace dkff_localization {
 namespace replay {
 
@@ -113,7 +115,7 @@ ReplayResult BagReplay::run() {
     std::fprintf(
         status_csv_,
         "stamp_s,name,type,used,rejected_gate,rejected_invalid,dropped_late,nis,nis_average,consistency,"
-        "excluded\n");
+        "excluded,time_offset_s,time_offset_stddev_s\n");
   }
 
   const double period_s = 1.0 / params_.frequency_hz;
@@ -127,6 +129,12 @@ ReplayResult BagReplay::run() {
     onMessage(m, t);
   }
   emitOutputs(std::max(t_end, next_tick_s - period_s));
+  // Like the node on shutdown: the time offsets at the end of the bag seed the next run (issue 8).
+  std::string error;
+  if (!params_.time_offsets_file.empty() &&
+      !writeTimeOffsetSeeds(*core_, params_.time_offsets_file, t_end, &error)) {
+    throw std::runtime_error("time offsets not saved: " + error);
+  }
   result_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result_;
 }
@@ -244,12 +252,12 @@ void BagReplay::emitOutputs(double t_s) {
   if (status_csv_ != nullptr && t_s >= next_status_s_) {
     next_status_s_ = t_s + options_.status_period_s;
     for (const auto& f : status.filters) {
-      std::fprintf(status_csv_, "%.9f,%s,%s,%llu,%llu,%llu,%llu,%.6g,%.6g,%.6g,%d\n", t_s, f.name.c_str(),
-                   f.type.c_str(), static_cast<unsigned long long>(f.used),
+      std::fprintf(status_csv_, "%.9f,%s,%s,%llu,%llu,%llu,%llu,%.6g,%.6g,%.6g,%d,%.6g,%.6g\n", t_s,
+                   f.name.c_str(), f.type.c_str(), static_cast<unsigned long long>(f.used),
                    static_cast<unsigned long long>(f.rejected_gate),
                    static_cast<unsigned long long>(f.rejected_invalid),
                    static_cast<unsigned long long>(f.dropped_late), f.nis, f.nis_average, f.consistency,
-                   f.excluded ? 1 : 0);
+                   f.excluded ? 1 : 0, f.time_offset, f.time_offset_stddev);
     }
   }
   if (!have_estimate) return;

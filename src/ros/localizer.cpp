@@ -4,9 +4,11 @@
 #include <geometry_msgs/TransformStamped.h>
 
 #include <boost/function.hpp>
+#include <iostream>
 
 #include "dkff_localization/ros/diagnostics.h"
 #include "dkff_localization/ros/message_checks.h"
+#include "dkff_localization/ros/time_offset_seeds.h"
 
 namespace dkff_localization {
 
@@ -65,6 +67,7 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   initial_pose_sub_ = nh_.subscribe(names::kInitialPose, 1, &Localizer::onInitialPose, this);
   set_pose_srv_ = pnh_.advertiseService(names::kSetPose, &Localizer::onSetPose, this);
   reset_srv_ = pnh_.advertiseService(names::kReset, &Localizer::onReset, this);
+  save_offsets_srv_ = pnh_.advertiseService(names::kSaveTimeOffsets, &Localizer::onSaveTimeOffsets, this);
 
   if (params.map.source == "topic") {
     map_sub_ = nh_.subscribe(names::kMap, 1, &Localizer::onMap, this);
@@ -100,6 +103,18 @@ Localizer::~Localizer() {
   if (map_spinner_) map_spinner_->stop();
   region_timer_.stop();
   timer_.stop();
+  // Seed the next run (issue 8): the offsets as they are at shutdown.
+  const std::string& path = core_->params().time_offsets_file;
+  if (path.empty()) return;
+  std::string error;
+  std::lock_guard<std::mutex> lock(mutex_);
+  try {
+    if (!writeTimeOffsetSeeds(*core_, path, ros::Time::now().toSec(), &error)) {
+      std::cerr << "[ERROR] dkff_localization: time offsets not saved: " << error << std::endl;
+    }
+  } catch (const std::exception& e) {  // a destructor must not throw (e.g. the clock after shutdown)
+    std::cerr << "[ERROR] dkff_localization: time offsets not saved: " << e.what() << std::endl;
+  }
 }
 
 namespace {
@@ -289,6 +304,22 @@ bool Localizer::onSetPose(SetPose::Request& req, SetPose::Response& res) {
 bool Localizer::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
   std::lock_guard<std::mutex> lock(mutex_);
   core_->reset("~reset service called");
+  return true;
+}
+
+bool Localizer::onSaveTimeOffsets(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const double now_s = ros::Time::now().toSec();
+  res.message = timeOffsetSeedsYaml(*core_, now_s);
+  const std::string& path = core_->params().time_offsets_file;
+  if (path.empty()) {
+    res.success = false;
+    res.message = "time_offsets_file is not set; the offsets:\n" + res.message;
+    return true;
+  }
+  std::string error;
+  res.success = writeTimeOffsetSeeds(*core_, path, now_s, &error);
+  res.message = res.success ? "saved to " + path + "\n" + res.message : error;
   return true;
 }
 

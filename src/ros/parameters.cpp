@@ -233,6 +233,11 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
     collect(entry);
   }
   if (p.inputs.empty()) r.fail("inputs", "must list at least one input");
+  // A saved seeds file (issue 8, time_offset_params.cpp) replaces the inputs' time_offset.
+  const ParamReader seeds = r.child("time_offset_seeds");
+  applyTimeOffsetSeeds(seeds, p.inputs);
+  collect(seeds);
+  p.time_offsets_file = r.getString("time_offsets_file", p.time_offsets_file);
 
   const std::string& imu_name = p.initialization.heading_from_imu;
   if (!imu_name.empty()) {

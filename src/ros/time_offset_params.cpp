@@ -1,8 +1,13 @@
 // Per-input time-offset parameters (issue 8, docs/LATENCY.md). Flat keys on the input so that a misspelled
 // one is reported like every other input key.
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
 
 #include "dkff_localization/ros/parameters.h"
+#include "dkff_localization/ros/time_offset_seeds.h"
 
 namespace dkff_localization {
 
@@ -20,6 +25,63 @@ void loadTimeOffsetParams(const ParamReader& r, InputParams& p) {
   c.bound_s = r.getPositive("time_offset_bound", c.bound_s);
   c.process_noise_s2_per_s = r.getNonNegative("time_offset_process_noise", c.process_noise_s2_per_s);
   if (c.bound_s < c.prior_stddev_s) r.fail("time_offset_bound", "must be >= time_offset_stddev");
+}
+
+void applyTimeOffsetSeeds(const ParamReader& seeds, std::vector<InputParams>& inputs) {
+  for (InputParams& in : inputs) {
+    if (!seeds.has(in.name)) continue;
+    in.time_offset_s = seeds.getDouble(in.name, in.time_offset_s);
+    if (!std::isfinite(in.time_offset_s) || std::abs(in.time_offset_s) > 10.0) {
+      seeds.fail(in.name, "must be a finite number of seconds in [-10, 10] (the input's time_offset)");
+    }
+  }
+}
+
+std::string timeOffsetSeedsYaml(const LocalizerCore& core, double stamp_s) {
+  std::ostringstream out;
+  out << "# dkff_localization time offsets at t = " << std::fixed << std::setprecision(3) << stamp_s
+      << " s. Load this file over the configuration (rosparam load / <rosparam file=...> in the node's\n"
+         "# namespace, or dkff_replay --config): each value replaces its input's time_offset [s]; an online\n"
+         "# estimate goes on from there (docs/LATENCY.md).\n";
+  out << std::defaultfloat << std::setprecision(6) << "time_offset_seeds:\n";
+  for (std::size_t i = 0; i < core.numInputs(); ++i) {
+    const InputParams& in = core.params().inputs[i];
+    double offset_s = 0.0, stddev_s = 0.0;
+    core.timeOffset(i, offset_s, stddev_s);
+    if (!std::isfinite(offset_s)) offset_s = in.time_offset_s;  // never write a NaN seed
+    // Names are quoted (YAML double-quoted style): an input name may be any string.
+    std::string name;
+    for (char c : in.name) name += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+    out << "  \"" << name << "\": " << offset_s << "  # ";
+    if (in.estimate_time_offset) {
+      out << "estimated, stddev " << stddev_s << " s";
+    } else {
+      out << "fixed";
+    }
+    out << "\n";
+  }
+  return out.str();
+}
+
+bool writeTimeOffsetSeeds(const LocalizerCore& core, const std::string& path, double stamp_s,
+                          std::string* error) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    f << timeOffsetSeedsYaml(core, stamp_s);
+    f.close();
+    if (!f) {
+      if (error) *error = "cannot write " + tmp;
+      std::remove(tmp.c_str());
+      return false;
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    if (error) *error = "cannot rename " + tmp + " to " + path;
+    std::remove(tmp.c_str());
+    return false;
+  }
+  return true;
 }
 
 }  // namespace dkff_localization

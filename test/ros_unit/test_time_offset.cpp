@@ -1,12 +1,19 @@
 // Per-input time offsets in LocalizerCore (issue 8): a fixed `time_offset` restores the accuracy lost to a
-// GPS latency and is published in ~local_filters; bad offset parameters are refused.
+// GPS latency and is published in ~local_filters; bad offset parameters are refused; the offsets are saved
+// as a seeds file that the next run's parameters read back.
 #include <gtest/gtest.h>
 
 #include <GeographicLib/LocalCartesian.hpp>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <memory>
+#include <regex>
+#include <sstream>
 
 #include "dkff_localization/ros/localizer_core.h"
+#include "dkff_localization/ros/time_offset_seeds.h"
 
 namespace dkff_localization {
 namespace {
@@ -149,6 +156,81 @@ TEST_F(TimeOffsetCoreTest, BadOffsetParametersAreRefused) {
   tree_["inputs"][0]["time_offset_bound"] = 0.5;
   tree_["inputs"][0]["time_offset_process_noise"] = -1.0;
   EXPECT_THROW(loadLocalizerParams(tree_, nullptr), ParameterError);
+}
+
+TEST_F(TimeOffsetCoreTest, SeedsReplaceTheTimeOffsetOfTheirInput) {
+  tree_["inputs"][0]["time_offset"] = -0.3;
+  tree_["time_offset_seeds"]["gps"] = -0.12;
+  tree_["time_offset_seeds"]["odom"] = 0.01;
+  tree_["time_offset_seeds"]["no_such_input"] = 1.0;
+  std::vector<std::string> unused;
+  const LocalizerParams p = loadLocalizerParams(tree_, &unused);
+  EXPECT_DOUBLE_EQ(p.inputs[0].time_offset_s, -0.12);
+  EXPECT_DOUBLE_EQ(p.inputs[1].time_offset_s, 0.01);
+  EXPECT_NE(std::find(unused.begin(), unused.end(), "~time_offset_seeds.no_such_input"), unused.end());
+  tree_["time_offset_seeds"]["gps"] = 50.0;
+  EXPECT_THROW(loadLocalizerParams(tree_, nullptr), ParameterError);
+  tree_["time_offset_seeds"]["gps"] = "soon";
+  EXPECT_THROW(loadLocalizerParams(tree_, nullptr), ParameterError);
+}
+
+/// The seeds file's value of `name` (its line `  "name": value  # ...`); NaN when absent.
+double seedIn(const std::string& yaml, const std::string& name, std::string* comment = nullptr) {
+  const std::regex line("^  \"" + name + "\": ([-+0-9.eE]+)  # (.*)$");
+  std::istringstream in(yaml);
+  std::smatch m;
+  for (std::string l; std::getline(in, l);) {
+    if (std::regex_match(l, m, line)) {
+      if (comment) *comment = m[2];
+      return std::stod(m[1]);
+    }
+  }
+  return std::nan("");
+}
+
+TEST_F(TimeOffsetCoreTest, SavedOffsetsSeedTheNextRun) {
+  tree_["inputs"][0]["time_offset"] = -0.1;
+  tree_["inputs"][0]["estimate_time_offset"] = true;
+  tree_["inputs"][0]["time_offset_stddev"] = 0.05;
+  tree_["inputs"][1]["time_offset"] = 0.02;
+  Track track;
+  track.build(20.0);
+  drive(track, 20.0);
+  double offset_s = 0.0, stddev_s = 0.0;
+  core_->timeOffset(0, offset_s, stddev_s);
+  ASSERT_TRUE(std::isfinite(offset_s));
+  ASSERT_GT(std::abs(offset_s + 0.1), 1e-4);  // the estimate moved: the seed differs from time_offset
+  EXPECT_GT(stddev_s, 0.0);
+
+  const std::string path = ::testing::TempDir() + "/dkff_time_offsets.yaml";
+  std::string error;
+  ASSERT_TRUE(writeTimeOffsetSeeds(*core_, path, kT0 + 20.0, &error)) << error;
+  std::ifstream f(path);
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("time_offset_seeds:\n"), std::string::npos) << text;
+  std::string comment;
+  const double gps_seed = seedIn(text, "gps", &comment);
+  EXPECT_NEAR(gps_seed, offset_s, 1e-5) << text;  // 6 significant digits
+  EXPECT_NE(comment.find("estimated, stddev"), std::string::npos) << comment;
+  EXPECT_NEAR(seedIn(text, "odom", &comment), 0.02, 1e-12);
+  EXPECT_EQ(comment, "fixed");
+
+  // The next run, configured as before plus the saved file: the gps input starts at the saved offset.
+  tree_["time_offset_seeds"]["gps"] = gps_seed;
+  tree_["time_offset_seeds"]["odom"] = seedIn(text, "odom");
+  const LocalizerCore next(loadLocalizerParams(tree_, nullptr), tf_);
+  double next_offset_s = 0.0, next_stddev_s = 0.0;
+  next.timeOffset(0, next_offset_s, next_stddev_s);
+  EXPECT_DOUBLE_EQ(next_offset_s, gps_seed);  // before initialization: time_offset + the prior mean 0
+  EXPECT_DOUBLE_EQ(next_stddev_s, 0.05);
+  std::remove(path.c_str());
+}
+
+TEST_F(TimeOffsetCoreTest, UnwritableSeedsFileIsAnErrorNotACrash) {
+  core_ = std::make_unique<LocalizerCore>(loadLocalizerParams(tree_, nullptr), tf_);
+  std::string error;
+  EXPECT_FALSE(writeTimeOffsetSeeds(*core_, "/nonexistent_dir/offsets.yaml", 0.0, &error));
+  EXPECT_NE(error.find("/nonexistent_dir/offsets.yaml"), std::string::npos) << error;
 }
 
 }  // namespace

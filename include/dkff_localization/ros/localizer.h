@@ -1,5 +1,6 @@
 // The ROS I/O around LocalizerCore: parameters from the private namespace, one subscription per configured
-// input (and its CameraInfo), the map (latched topic or region service), initialpose, ~set_pose and ~reset,
+// input (and its CameraInfo), the map (latched topic or region service), initialpose, ~set_pose, ~reset and
+// ~save_time_offsets (also written to time_offsets_file on shutdown),
 // and at `frequency` Hz: odometry/filtered, TF map->odom (or map->base_link), ~local_filters and /diagnostics.
 // Used by the nodelet and the standalone node alike.
 #pragma once
@@ -9,6 +10,7 @@
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <std_srvs/Empty.h>
+#include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
@@ -31,6 +33,7 @@ constexpr const char* kMapRegionService = "get_map_region";
 constexpr const char* kInitialPose = "initialpose";
 constexpr const char* kSetPose = "set_pose";  ///< private (~)
 constexpr const char* kReset = "reset";       ///< private (~)
+constexpr const char* kSaveTimeOffsets = "save_time_offsets";  ///< private (~), docs/LATENCY.md
 }  // namespace names
 
 class Localizer {
@@ -48,6 +51,8 @@ class Localizer {
   void onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg);
   bool onSetPose(SetPose::Request& req, SetPose::Response& res);
   bool onReset(std_srvs::Empty::Request& req, std_srvs::Empty::Response& res);
+  /// Writes the time offsets to time_offsets_file (if set) and returns them as YAML in the message.
+  bool onSaveTimeOffsets(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   void logFromCore(LocalizerCore::LogLevel level, const std::string& text);
 
   ros::NodeHandle nh_, pnh_;
@@ -61,7 +66,7 @@ class Localizer {
   std::vector<ros::Subscriber> subscribers_;
   ros::Subscriber map_sub_, initial_pose_sub_;
   ros::Publisher odom_pub_, status_pub_;
-  ros::ServiceServer set_pose_srv_, reset_srv_;
+  ros::ServiceServer set_pose_srv_, reset_srv_, save_offsets_srv_;
   ros::Timer timer_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
 

@@ -109,6 +109,9 @@ struct LocalizerParams {
   /// Every input in one local filter: the Dkff is then exactly a centralized EKF (the first input's
   /// filter options apply to all). For comparisons; the default is one local filter per input (the DKFF).
   bool centralized = false;
+  /// ~save_time_offsets and shutdown write the time offsets here as `time_offset_seeds` ("" = not on
+  /// shutdown; the service then only returns them). docs/LATENCY.md.
+  std::string time_offsets_file;
   core::DkffConfig dkff;                  ///< out_of_order_window_s
   core::MotionParams motion;              ///< profile (from vehicle_profile), wheelbase, process noise
   InitializationParams initialization;
@@ -132,5 +135,10 @@ core::MotionParams loadMotionParams(const ParamReader& r);
 
 /// An input's time_offset and time_offset_estimation keys (src/ros/time_offset_params.cpp).
 void loadTimeOffsetParams(const ParamReader& r, InputParams& p);
+
+/// The top-level `time_offset_seeds` struct {input name: offset [s]} (a file written by ~save_time_offsets,
+/// time_offset_seeds.h): each seed replaces its input's time_offset. Seeds of names that are no input stay
+/// unread (reported as unknown parameters); a bad value throws ParameterError.
+void applyTimeOffsetSeeds(const ParamReader& seeds, std::vector<InputParams>& inputs);
 
 }  // namespace dkff_localization
