@@ -49,13 +49,22 @@ struct Epoch {
 
 // Measurement checks that do not need the state (the fusion checks the rest and counts it).
 bool usable(const Measurement& m) {
-  const Eigen::Index d = m.z.size();
-  if (d == 0 || m.candidates.empty() || !m.z.allFinite()) return false;
-  if (m.R.rows() != d || m.R.cols() != d || !m.R.allFinite()) return false;
-  const double scale = m.R.cwiseAbs().maxCoeff();
-  for (Eigen::Index i = 0; i < d; ++i) {
-    for (Eigen::Index j = 0; j < i; ++j) {
-      if (std::abs(m.R(i, j) - m.R(j, i)) > 1e-9 * scale) return false;  // not symmetric
+  const int d = static_cast<int>(m.z.size());
+  if (d == 0 || m.candidates.empty() || m.R.rows() != d || m.R.cols() != d) return false;
+  const double* z = m.z.data();
+  const double* R = m.R.data();
+  double scale = 0.0;
+  bool finite = true;
+  for (int i = 0; i < d; ++i) finite = finite && std::isfinite(z[i]);
+  for (int i = 0; i < d * d; ++i) {
+    finite = finite && std::isfinite(R[i]);
+    scale = std::max(scale, std::abs(R[i]));
+  }
+  if (!finite) return false;
+  for (int i = 0; i < d; ++i) {
+    if (!(R[i * d + i] > 0.0)) return false;
+    for (int j = 0; j < i; ++j) {
+      if (std::abs(R[j * d + i] - R[i * d + j]) > 1e-9 * scale) return false;  // not symmetric
     }
   }
   for (const auto& c : m.candidates) {
@@ -63,7 +72,7 @@ bool usable(const Measurement& m) {
   }
   // A positive diagonal here; full positive definiteness is checked by the Cholesky factorization at fusion
   // time (which counts a failure as invalid too), so the common case pays for one factorization only.
-  return (m.R.diagonal().array() > 0.0).all();
+  return true;
 }
 
 }  // namespace

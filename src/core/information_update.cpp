@@ -2,7 +2,9 @@
 #include "dkff_localization/core/information_update.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "dkff_localization/core/consistency_monitor.h"
 
@@ -254,11 +256,85 @@ bool informationAccumulate(const Matrix& H, const Matrix& R, const Vector& r,
   return g.accumulate(R, r, dx, Y, y, r_Rinv_r);
 }
 
+namespace {
+
+// psdPseudoInverseQuadratic (consistency_monitor.h) on a k x k column-major array, in place.
+double pivotedQuadratic(double* A, double* x, int k, double rel_tol, int& rank) {
+  rank = 0;
+  double first_pivot = 0.0, q = 0.0;
+  for (int j = 0; j < k; ++j) {
+    int p = j;
+    for (int i = j + 1; i < k; ++i) {
+      if (A[i * k + i] > A[p * k + p]) p = i;
+    }
+    if (j == 0) first_pivot = A[p * k + p];
+    if (!(A[p * k + p] > rel_tol * first_pivot) || !(first_pivot > 0.0)) break;
+    if (p != j) {  // symmetric permutation of rows/columns j and p
+      for (int i = 0; i < k; ++i) std::swap(A[i * k + j], A[i * k + p]);
+      for (int i = 0; i < k; ++i) std::swap(A[j * k + i], A[p * k + i]);
+      std::swap(x[j], x[p]);
+    }
+    const double l_jj = std::sqrt(A[j * k + j]);
+    const double t = x[j] / l_jj;
+    q += t * t;
+    double* l = A + j * k;  // column j below the diagonal becomes l = A(:, j) / l_jj
+    for (int i = j + 1; i < k; ++i) l[i] /= l_jj;
+    for (int i = j + 1; i < k; ++i) x[i] -= l[i] * t;
+    for (int c = j + 1; c < k; ++c) {
+      for (int i = j + 1; i < k; ++i) A[c * k + i] -= l[i] * l[c];
+    }
+    ++rank;
+  }
+  return q;
+}
+
+}  // namespace
+
 // localMasterStatistic on the states the filter observes: Y and y vanish outside them, so Y + Y M Y does too.
 template <int N>
 double observedLocalMasterStatistic(const Eigen::Matrix<double, N, N>& Y,
                                     const Eigen::Matrix<double, N, 1>& y,
                                     const Eigen::Matrix<double, N, N>& M, int& dof) {
+  constexpr int kCap = WhitenedMeasurement<N>::kMaxCols;
+  if (Y.rows() <= kCap) {
+    const int n = static_cast<int>(Y.rows());
+    int cols[kCap];
+    int k = 0;
+    for (int c = 0; c < n; ++c) {
+      if (Y(c, c) > 0.0) cols[k++] = c;
+    }
+    double MY[kCap * kCap], A[kCap * kCap], x[kCap];
+    bool finite = true;
+    for (int j = 0; j < k; ++j) {
+      x[j] = y(cols[j]);
+      finite = finite && std::isfinite(x[j]);
+      for (int i = 0; i < k; ++i) {
+        double v = 0.0;
+        for (int m = 0; m < k; ++m) v += M(cols[i], cols[m]) * Y(cols[m], cols[j]);
+        MY[j * k + i] = v;
+      }
+    }
+    for (int j = 0; j < k; ++j) {  // A = Y + Y M Y
+      for (int i = 0; i < k; ++i) {
+        double v = Y(cols[i], cols[j]);
+        for (int m = 0; m < k; ++m) v += Y(cols[i], cols[m]) * MY[j * k + m];
+        A[j * k + i] = v;
+      }
+    }
+    for (int j = 0; j < k; ++j) {
+      for (int i = 0; i < j; ++i) {
+        const double v = 0.5 * (A[j * k + i] + A[i * k + j]);
+        A[j * k + i] = A[i * k + j] = v;
+      }
+      finite = finite && std::isfinite(A[j * k + j]);
+    }
+    for (int i = 0; i < k * k && finite; ++i) finite = std::isfinite(A[i]);
+    if (!finite) {
+      dof = 0;
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+    return pivotedQuadratic(A, x, k, 1e-10, dof);
+  }
   using MatKK = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, N, N>;
   using VecK = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, N, 1>;
   const int n = static_cast<int>(Y.rows());

@@ -27,12 +27,11 @@ bool LinearMeasurement::evaluate(const Vector& x, const StateIndex& /*idx*/, Vec
   return true;
 }
 
-Vector LinearMeasurement::residual(const Vector& z, const Vector& h) const {
-  Vector r = z - h;
+void LinearMeasurement::residualInto(const Vector& z, const Vector& h, Vector& r) const {
+  r = z - h;
   for (int row : angle_rows_) {
     if (row < r.size()) r(row) = wrapAngle(r(row));
   }
-  return r;
 }
 
 }  // namespace core

@@ -46,16 +46,30 @@ typename LocalFilter<N>::Workspace& LocalFilter<N>::workspace(int dim) {
 }
 
 template <int N>
-bool LocalFilter<N>::score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
-                           const MeasurementModel& mm, double& d2) {
+bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
+                                  const Vector& x) {
+  whitened_ready_ = false;
   const int d = mm.dimension();
   if (d < 1 || m.z.size() != d || m.R.rows() != d || m.R.cols() != d) return false;
   Workspace& w = workspace(d);
-  if (!mm.evaluate(prior.m_dynamic, model.index(), w.h, w.H)) return false;
+  if (!mm.evaluate(x, idx, w.h, w.H)) return false;
   if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
-  if (!w.h.allFinite() || !w.H.allFinite()) return false;
-  w.r = mm.residual(m.z, w.h);
-  if (w.r.size() != d || !w.r.allFinite()) return false;
+  mm.residualInto(m.z, w.h, w.r);
+  if (w.r.size() != d) return false;
+  if (WhitenedMeasurement<N>::supports(d, state_size_)) {
+    // prepare() rejects non-finite H or r and an R that is not positive definite.
+    whitened_ready_ = whitened_.prepare(w.H, m.R, w.r);
+    return whitened_ready_;
+  }
+  return w.H.allFinite() && w.r.allFinite();
+}
+
+template <int N>
+bool LocalFilter<N>::score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
+                           const MeasurementModel& mm, double& d2) {
+  if (!evaluateInto(m, mm, model.index(), prior.m_dynamic)) return false;
+  if (whitened_ready_) return whitened_.mahalanobis(prior.M, d2);
+  const Workspace& w = workspace(mm.dimension());
   return informationMahalanobis<N>(w.H, prior.M, m.R, w.r, d2);
 }
 
@@ -63,15 +77,12 @@ template <int N>
 bool LocalFilter<N>::accumulate(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
                                 const Vector& x_lin, const VectorN& dx_lin, bool reuse, MatrixN& Y,
                                 VectorN& y, double& r_Rinv_r) {
-  const int d = mm.dimension();
-  Workspace& w = workspace(d);
-  if (!reuse) {
-    if (!mm.evaluate(x_lin, idx, w.h, w.H)) return false;
-    if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
-    if (!w.h.allFinite() || !w.H.allFinite()) return false;
-    w.r = mm.residual(m.z, w.h);
-    if (w.r.size() != d || !w.r.allFinite()) return false;
+  if (!reuse && !evaluateInto(m, mm, idx, x_lin)) return false;
+  if (whitened_ready_) {
+    whitened_.accumulate(dx_lin, Y, y, r_Rinv_r);
+    return true;
   }
+  const Workspace& w = workspace(mm.dimension());
   return informationAccumulate<N>(w.H, m.R, w.r, dx_lin, Y, y, r_Rinv_r);
 }
 
@@ -147,15 +158,16 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
     return false;
   }
 
-  // Local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20).
-  info_llt_.compute(prior.M_inv + Y_);
-  if (info_llt_.info() != Eigen::Success) {
+  // Local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20), on the observed states only; dx = P_i y
+  // is needed only to relinearize.
+  const bool iterate = config_.max_iterations > 1;
+  double y_P_y = 0.0;
+  if (!posterior(prior, Y_, y_, iterate, y_P_y, dx_)) {
     stats_.rejected_invalid += accepted_.size();
     return false;
   }
-  dx_ = info_llt_.solve(y_);
   // Stacked NIS of the update at the prior by Woodbury: r^T S^-1 r = r^T R^-1 r - y^T P_i y.
-  const double nis = std::max(0.0, r_Rinv_r - y_.dot(dx_));
+  const double nis = std::max(0.0, r_Rinv_r - y_P_y);
 
   // Iterated linearization (Gauss-Newton on the local MAP problem): relinearize at x_i = m + dx.
   for (int it = 1; it < config_.max_iterations; ++it) {
@@ -171,10 +183,8 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
       ok = ok && accumulate(*a.measurement, *a.model, idx, x_lin_, dx_lin, false, Y_next_, y_next_, unused);
     }
     if (!ok) break;  // h undefined at the iterate: keep the last good linearization
-    info_llt_.compute(prior.M_inv + Y_next_);
-    if (info_llt_.info() != Eigen::Success) break;
-    dx_next_ = info_llt_.solve(y_next_);
-    if (!dx_next_.allFinite()) break;
+    double unused_q = 0.0;
+    if (!posterior(prior, Y_next_, y_next_, true, unused_q, dx_next_)) break;
     const double change = (dx_next_ - dx_).norm();
     Y_.swap(Y_next_), y_.swap(y_next_), dx_.swap(dx_next_);
     if (change <= 1e-10 * (1.0 + dx_.norm())) break;
@@ -201,6 +211,19 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
   out.y = y_;
   if (consistent) has_support_ = true, support_time_s_ = prior.t_s, support_Y_ = out.Y;
   return true;
+}
+
+template <int N>
+bool LocalFilter<N>::posterior(const FeedbackPrior<N>& prior, const MatrixN& Y, const VectorN& y,
+                               bool want_dx, double& y_P_y, VectorN& dx) {
+  if (observedPosterior<N>(Y, y, prior.M, want_dx, y_P_y, dx)) return true;
+  // Fallback (state sizes beyond its stack storage, or M_cc not numerically positive definite): the full
+  // n x n solve.
+  info_llt_.compute(prior.M_inv + Y);
+  if (info_llt_.info() != Eigen::Success) return false;
+  dx = info_llt_.solve(y);
+  y_P_y = y.dot(dx);
+  return dx.allFinite() && std::isfinite(y_P_y);
 }
 
 template <int N>

@@ -4,6 +4,8 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
+#include "dkff_localization/core/small_cholesky.h"
+
 namespace dkff_localization {
 namespace core {
 
@@ -11,8 +13,9 @@ template <typename MatrixType>
 bool makeSymmetricPositiveDefinite(MatrixType& A, double min_eigenvalue) {
   if (!A.allFinite()) return false;
   A = (0.5 * (A + A.transpose())).eval();
-  Eigen::LLT<typename MatrixType::PlainObject> llt(A);
-  if (llt.info() == Eigen::Success && (llt.matrixLLT().diagonal().array() > 0.0).all()) return true;
+  typename MatrixType::PlainObject L = A;
+  constexpr int kFixed = MatrixType::RowsAtCompileTime;
+  if (small::choleskyInPlace<kFixed>(L.data(), static_cast<int>(L.rows()))) return true;
   // Rare path: clamp the eigenvalues (relative to the largest, so that the repair is scale-free).
   Eigen::SelfAdjointEigenSolver<typename MatrixType::PlainObject> es(A);
   if (es.info() != Eigen::Success) return false;
@@ -26,23 +29,17 @@ bool makeSymmetricPositiveDefinite(MatrixType& A, double min_eigenvalue) {
 
 namespace {
 
-// A^-1 from the Cholesky factor of A: L^-1 by forward substitution, A^-1 = L^-T L^-1 (small fixed sizes stay
-// out of Eigen's blocked triangular solver).
+// A^-1 of a symmetric positive definite A (column-major storage); false unless positive definite. L and
+// work: scratch of A's size.
 template <typename MatrixType>
-MatrixType inverseFromCholesky(const Eigen::LLT<MatrixType>& llt) {
-  const MatrixType& L = llt.matrixLLT();  // lower triangle
-  const Eigen::Index n = L.rows();
-  MatrixType Li = MatrixType::Zero(n, n);
-  for (Eigen::Index j = 0; j < n; ++j) {
-    Li(j, j) = 1.0 / L(j, j);
-    for (Eigen::Index i = j + 1; i < n; ++i) {
-      double v = 0.0;
-      for (Eigen::Index m = j; m < i; ++m) v -= L(i, m) * Li(m, j);
-      Li(i, j) = v / L(i, i);
-    }
-  }
-  MatrixType inv = Li.transpose().lazyProduct(Li);
-  return inv;
+bool inverseSpd(const MatrixType& A, MatrixType& inv, MatrixType& L, MatrixType& work) {
+  constexpr int kFixed = MatrixType::RowsAtCompileTime;
+  const int n = static_cast<int>(A.rows());
+  L = A;
+  if (!small::choleskyInPlace<kFixed>(L.data(), n)) return false;
+  inv.resize(n, n), work.resize(n, n);
+  small::inverseFromCholesky<kFixed>(L.data(), n, inv.data(), work.data());
+  return true;
 }
 
 }  // namespace
@@ -101,10 +98,8 @@ bool MasterFilter<N>::feedback(FeedbackPrior<N>& prior) const {
   prior.m = m_;
   prior.M = M_;
   prior.m_dynamic = m_;
-  Eigen::LLT<MatrixN> llt(M_);
-  if (llt.info() != Eigen::Success) return false;
-  prior.M_inv = inverseFromCholesky(llt);
-  prior.M_inv = (0.5 * (prior.M_inv + prior.M_inv.transpose())).eval();
+  MatrixN L, work;
+  if (!inverseSpd(M_, prior.M_inv, L, work)) return false;  // symmetric by construction
   return prior.M_inv.allFinite();
 }
 
@@ -127,16 +122,18 @@ bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContributio
   const VectorN d = info.diagonal();
   if (!(d.array() > 0.0).all() || !d.allFinite()) return false;
   const VectorN s = d.cwiseSqrt().cwiseInverse();
-  const MatrixN scaled = s.asDiagonal() * info * s.asDiagonal();
-  Eigen::LLT<MatrixN> llt(scaled);
+  MatrixN L = s.asDiagonal() * info * s.asDiagonal();
+  if (!small::choleskyInPlace<N>(L.data(), n_)) return false;
   // With a unit diagonal the largest Cholesky pivot is <= 1, so a smallest pivot^2 above 1e-14 bounds the
   // (scaled) condition number estimate (max/min pivot)^2 below 1e14.
-  if (llt.info() != Eigen::Success) return false;
-  const double min_pivot = llt.matrixLLT().diagonal().minCoeff();
+  const double min_pivot = L.diagonal().minCoeff();
   if (!(min_pivot * min_pivot > 1e-14)) return false;
-  const VectorN dx = s.asDiagonal() * llt.solve(s.asDiagonal() * y);
-  MatrixN P = s.asDiagonal() * inverseFromCholesky(llt) * s.asDiagonal();
-  P = (0.5 * (P + P.transpose())).eval();
+  VectorN dx = s.cwiseProduct(y);
+  small::solveCholesky<N>(L.data(), n_, dx.data());
+  dx = s.cwiseProduct(dx);
+  MatrixN P(n_, n_), work(n_, n_);
+  small::inverseFromCholesky<N>(L.data(), n_, P.data(), work.data());  // symmetric by construction
+  P = s.asDiagonal() * P * s.asDiagonal();
   if (!dx.allFinite() || !P.allFinite()) return false;
   x_dyn_ = prior.m;
   x_dyn_ += dx;

@@ -20,6 +20,54 @@ bool informationAccumulate(const Matrix& H, const Matrix& R, const Vector& r,
                            const Eigen::Matrix<double, N, 1>& dx, Eigen::Matrix<double, N, N>& Y,
                            Eigen::Matrix<double, N, 1>& y, double& r_Rinv_r);
 
+/// One measurement's algebra on the columns c where its Jacobian H (d x n) is non-zero, whitened by its noise
+/// R = L L^T: W = L^-1 H_c, w = L^-1 r. Then r^T (H M H^T + R)^-1 r = w^T (W M_cc W^T + I)^-1 w, and the
+/// information increments are W^T W and W^T (w + W dx_c). prepare() once per evaluation; the gate statistic
+/// and the accumulation share it (one gather, one factorization of R). Stack storage only.
+template <int N>
+class WhitenedMeasurement {
+ public:
+  using MatrixN = Eigen::Matrix<double, N, N>;
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  static constexpr int kMaxDim = 6;
+  static constexpr int kMaxCols = N == Eigen::Dynamic ? 32 : N;
+
+  /// Whether prepare() can take a d x n Jacobian (else use the generic functions above).
+  static bool supports(int d, int n) { return d >= 1 && d <= kMaxDim && n >= 1 && n <= kMaxCols; }
+  /// False when R (its lower triangle is read) is not positive definite, or H, R or r hold non-finite
+  /// values (checked on the whitened result), or the sizes are unsupported.
+  bool prepare(const Matrix& H, const Matrix& R, const Vector& r);
+  /// d2 = r^T (H M H^T + R)^-1 r. False when the innovation covariance is not positive definite.
+  bool mahalanobis(const MatrixN& M, double& d2) const;
+  /// Y += H^T R^-1 H, y += H^T R^-1 (r + H dx), r_Rinv_r += r^T R^-1 r.
+  void accumulate(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const;
+
+ private:
+  // The same with the dimension a compile-time constant (the loops over it unroll; with a run-time d the
+  // compiler's vector prologues cost more than the arithmetic at d = 1-3).
+  template <int D>
+  bool prepareFixed(const Matrix& H, const Matrix& R, const Vector& r);
+  template <int D>
+  bool mahalanobisFixed(const MatrixN& M, double& d2) const;
+  template <int D>
+  void accumulateFixed(const VectorN& dx, MatrixN& Y, VectorN& y) const;
+
+  int d_ = 0, k_ = 0;
+  int cols_[kMaxCols];
+  double W_[kMaxCols][kMaxDim];  // W's gathered column j, contiguous
+  double w_[kMaxDim];
+  double r_Rinv_r_ = 0.0;
+};
+
+/// The local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20) on the observed states c (positive
+/// diagonal of Y; Y and y vanish elsewhere), without the n x n solve: with M_cc = L L^T and
+/// B = I + L^T Y_cc L (eigenvalues >= 1), y^T P_i y = u^T B^-1 u for u = L^T y_c, and
+/// P_i y = M_{:,c} L^-T B^-1 u. dx is filled only when want_dx. False when M_cc is not positive definite.
+template <int N>
+bool observedPosterior(const Eigen::Matrix<double, N, N>& Y, const Eigen::Matrix<double, N, 1>& y,
+                       const Eigen::Matrix<double, N, N>& M, bool want_dx, double& y_P_y,
+                       Eigen::Matrix<double, N, 1>& dx);
+
 /// localMasterStatistic (consistency_monitor.h) on the states the filter observes (non-zero diagonal of Y):
 /// Y and y vanish outside them, and so does Y + Y M Y.
 template <int N>

@@ -12,6 +12,7 @@
 #include "dkff_localization/core/association.h"
 #include "dkff_localization/core/consistency_monitor.h"
 #include "dkff_localization/core/gating.h"
+#include "dkff_localization/core/information_update.h"
 #include "dkff_localization/core/local_filter_config.h"
 #include "dkff_localization/core/measurement_model.h"
 #include "dkff_localization/core/motion_model.h"
@@ -95,6 +96,9 @@ class LocalFilter {
     const MeasurementModel* model;
   };
   Workspace& workspace(int dim);
+  /// Evaluates mm at x into the workspace of its dimension (h, H, r) and prepares whitened_ from it (or, for
+  /// sizes it does not take, clears whitened_ready_). False if not evaluable.
+  bool evaluateInto(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx, const Vector& x);
   /// Evaluates the model at the prior mean; d2 = r^T S^-1 r with S = H M H^T + R. False if not evaluable
   /// (h undefined, sizes, non-finite values, S or R not positive definite).
   bool score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
@@ -105,6 +109,10 @@ class LocalFilter {
   bool accumulate(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
                   const Vector& x_lin, const VectorN& dx_lin, bool reuse, MatrixN& Y, VectorN& y,
                   double& r_Rinv_r);
+
+  /// y^T P_i y and (with want_dx) dx = P_i y of the local posterior P_i^-1 = M^-1 + Y. False if not PD.
+  bool posterior(const FeedbackPrior<N>& prior, const MatrixN& Y, const VectorN& y, bool want_dx,
+                 double& y_P_y, VectorN& dx);
 
   LocalFilterConfig config_;
   int state_size_;
@@ -119,7 +127,9 @@ class LocalFilter {
   Vector x_lin_;
   MatrixN Y_, Y_next_;
   VectorN y_, y_next_, dx_, dx_next_;
-  Eigen::LLT<MatrixN> info_llt_;
+  Eigen::LLT<MatrixN> info_llt_;  // fallback of the posterior for state sizes observedPosterior does not take
+  WhitenedMeasurement<N> whitened_;  // the measurement last evaluated (score() -> accumulate() reuse)
+  bool whitened_ready_ = false;
   bool has_support_ = false;
   double support_time_s_ = 0.0;
   MatrixN support_Y_;

@@ -21,8 +21,15 @@ class MeasurementModel {
   /// Returns false where h is undefined at x (e.g. a landmark behind the camera); h and H are then unspecified.
   virtual bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const = 0;
 
-  /// Innovation z - h in this measurement's convention (angle wrap, line sign ambiguity).
-  virtual Vector residual(const Vector& z, const Vector& h) const { return z - h; }
+  /// Innovation r = z - h in this measurement's convention (angle wrap, line sign ambiguity), written into r
+  /// (resized; no allocation once r has the size: the local filters call it per measurement and epoch).
+  virtual void residualInto(const Vector& z, const Vector& h, Vector& r) const { r = z - h; }
+  /// The same, returned.
+  Vector residual(const Vector& z, const Vector& h) const {
+    Vector r;
+    residualInto(z, h, r);
+    return r;
+  }
 };
 
 using MeasurementModelPtr = std::shared_ptr<const MeasurementModel>;

@@ -82,7 +82,9 @@ class TimeShiftedModel : public MeasurementModel {
   int dimension() const override { return inner_->dimension(); }
   const char* name() const override { return inner_->name(); }
   bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const override;
-  Vector residual(const Vector& z, const Vector& h) const override { return inner_->residual(z, h); }
+  void residualInto(const Vector& z, const Vector& h, Vector& r) const override {
+    inner_->residualInto(z, h, r);
+  }
 
   const MeasurementModel& inner() const { return *inner_; }
 

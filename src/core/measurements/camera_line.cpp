@@ -64,8 +64,8 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
   return h.allFinite() && H.allFinite();
 }
 
-Vector CameraLine::residual(const Vector& z, const Vector& h) const {
-  Vector r(2);
+void CameraLine::residualInto(const Vector& z, const Vector& h, Vector& r) const {
+  r.resize(2);
   const double dgamma = wrapAngle(z(1) - h(1));
   if (std::abs(dgamma) <= 0.5 * M_PI) {
     r << z(0) - h(0), dgamma;
@@ -74,7 +74,6 @@ Vector CameraLine::residual(const Vector& z, const Vector& h) const {
     // that the residual stays z' - h(x) with the Jacobian H of h (flipping h instead would need -H's rho row).
     r << -z(0) - h(0), wrapAngle(z(1) - h(1) - M_PI);
   }
-  return r;
 }
 
 }  // namespace core

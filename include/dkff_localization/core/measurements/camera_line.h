@@ -24,7 +24,7 @@ class CameraLine : public MeasurementModel {
 
   /// z - h with the sign ambiguity (rho, gamma) == (-rho, gamma + pi) resolved: the representation of h whose
   /// gamma is closest to z's is used, and the gamma difference is wrapped to (-pi, pi].
-  Vector residual(const Vector& z, const Vector& h) const override;
+  void residualInto(const Vector& z, const Vector& h, Vector& r) const override;
 
   const Vector3& a_map_m() const { return a_map_m_; }
   const Vector3& b_map_m() const { return b_map_m_; }

@@ -1,0 +1,149 @@
+// The stack-only measurement algebra of the local filters (information_update.h, small_cholesky.h) against
+// the dense textbook formulas: gate statistic, information increments, local posterior on the observed
+// states, and the small Cholesky routines.
+#include <gtest/gtest.h>
+
+#include <Eigen/Cholesky>
+#include <random>
+
+#include "dkff_localization/core/information_update.h"
+#include "dkff_localization/core/small_cholesky.h"
+
+namespace dkff_localization {
+namespace core {
+namespace {
+
+template <int N>
+Eigen::Matrix<double, N, N> randomSpd(std::mt19937& rng, int n) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  Matrix A(n, n);
+  for (int i = 0; i < n * n; ++i) A.data()[i] = g(rng);
+  Matrix S = A * A.transpose() + 0.1 * Matrix::Identity(n, n);
+  return S;
+}
+
+// A d x n Jacobian whose non-zero columns are a random subset (like a camera point's 5 of 13).
+Matrix randomSparseJacobian(std::mt19937& rng, int d, int n) {
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::bernoulli_distribution used(0.4);
+  Matrix H = Matrix::Zero(d, n);
+  for (int c = 0; c < n; ++c) {
+    if (!used(rng)) continue;
+    for (int r = 0; r < d; ++r) H(r, c) = g(rng);
+  }
+  H(0, 0) = 1.0;  // at least one column
+  return H;
+}
+
+TEST(SmallCholesky, FactorSolveAndInverseMatchEigen) {
+  std::mt19937 rng(3);
+  for (int n : {1, 2, 5, 13}) {
+    const Matrix A = randomSpd<Eigen::Dynamic>(rng, n);
+    Matrix L = A;
+    ASSERT_TRUE(small::choleskyInPlace(L.data(), n));
+    const Matrix L_eigen = A.llt().matrixL();
+    EXPECT_NEAR((L.triangularView<Eigen::Lower>().toDenseMatrix() - L_eigen).norm(), 0.0, 1e-12);
+    Vector b = Vector::LinSpaced(n, -1.0, 2.0), x = b;
+    small::solveCholesky(L.data(), n, x.data());
+    EXPECT_NEAR((A * x - b).norm(), 0.0, 1e-9);
+    Matrix inv(n, n), work(n, n);
+    small::inverseFromCholesky(L.data(), n, inv.data(), work.data());
+    EXPECT_NEAR((A * inv - Matrix::Identity(n, n)).norm(), 0.0, 1e-9);
+    EXPECT_EQ((inv - inv.transpose()).norm(), 0.0);
+  }
+  Eigen::Matrix<double, 13, 13> A13 = randomSpd<13>(rng, 13), L13 = A13;
+  ASSERT_TRUE(small::choleskyInPlace<13>(L13.data(), 13));
+  const Eigen::Matrix<double, 13, 13> L13_eigen = A13.llt().matrixL();
+  EXPECT_NEAR((L13.triangularView<Eigen::Lower>().toDenseMatrix() - L13_eigen).norm(), 0.0, 1e-12);
+}
+
+TEST(SmallCholesky, RejectsIndefiniteAndNonFinite) {
+  Eigen::Matrix2d A;
+  A << 1.0, 2.0, 2.0, 1.0;  // eigenvalues 3 and -1
+  EXPECT_FALSE(small::choleskyInPlace(A.data(), 2));
+  A << 1.0, 0.0, 0.0, std::nan("");
+  EXPECT_FALSE(small::choleskyInPlace(A.data(), 2));
+  A << 0.0, 0.0, 0.0, 1.0;
+  EXPECT_FALSE(small::choleskyInPlace(A.data(), 2));
+}
+
+template <int N>
+void checkWhitenedAgainstDense(int n) {
+  using MatrixN = Eigen::Matrix<double, N, N>;
+  using VectorN = Eigen::Matrix<double, N, 1>;
+  std::mt19937 rng(11 + n);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const int d = 1 + trial % WhitenedMeasurement<N>::kMaxDim;
+    const Matrix H = randomSparseJacobian(rng, d, n);
+    const Matrix R = randomSpd<Eigen::Dynamic>(rng, d);
+    Vector r(d);
+    for (int i = 0; i < d; ++i) r(i) = g(rng);
+    const MatrixN M = randomSpd<N>(rng, n);
+    VectorN dx(n);
+    for (int i = 0; i < n; ++i) dx(i) = g(rng);
+
+    WhitenedMeasurement<N> w;
+    ASSERT_TRUE(w.prepare(H, R, r));
+    double d2 = -1.0;
+    ASSERT_TRUE(w.mahalanobis(M, d2));
+    const Matrix S = H * Matrix(M) * H.transpose() + R;
+    EXPECT_NEAR(d2, r.dot(S.llt().solve(r)), 1e-8 * (1.0 + d2));
+
+    MatrixN Y = MatrixN::Zero(n, n);
+    VectorN y = VectorN::Zero(n);
+    double rr = 0.0;
+    w.accumulate(dx, Y, y, rr);
+    const Matrix Rinv = R.inverse();
+    EXPECT_NEAR((Matrix(Y) - H.transpose() * Rinv * H).norm(), 0.0, 1e-8 * (1.0 + Y.norm()));
+    EXPECT_NEAR((Vector(y) - H.transpose() * Rinv * (r + H * Vector(dx))).norm(), 0.0,
+                1e-8 * (1.0 + y.norm()));
+    EXPECT_NEAR(rr, r.dot(Rinv * r), 1e-8 * (1.0 + rr));
+    EXPECT_EQ((Y - Y.transpose()).norm(), 0.0);  // exactly symmetric
+
+    // Local posterior on the observed states against the full solve of (M^-1 + Y) dx = y.
+    double q = 0.0;
+    VectorN post(n);
+    ASSERT_TRUE(observedPosterior<N>(Y, y, M, true, q, post));
+    const Matrix info = Matrix(M).inverse() + Matrix(Y);
+    const Vector full = info.llt().solve(Vector(y));
+    EXPECT_NEAR((Vector(post) - full).norm(), 0.0, 1e-7 * (1.0 + full.norm()));
+    EXPECT_NEAR(q, Vector(y).dot(full), 1e-7 * (1.0 + std::abs(q)));
+  }
+}
+
+TEST(WhitenedMeasurement, MatchesDenseFormulas13) { checkWhitenedAgainstDense<13>(13); }
+TEST(WhitenedMeasurement, MatchesDenseFormulas7) { checkWhitenedAgainstDense<7>(7); }
+TEST(WhitenedMeasurement, MatchesDenseFormulasDynamic) { checkWhitenedAgainstDense<Eigen::Dynamic>(9); }
+
+TEST(WhitenedMeasurement, RejectsBadNoiseAndNonFiniteValues) {
+  WhitenedMeasurement<7> w;
+  Matrix H = Matrix::Zero(2, 7);
+  H(0, 0) = 1.0, H(1, 1) = 1.0;
+  const Vector r = Vector::Ones(2);
+  EXPECT_TRUE(w.prepare(H, Matrix::Identity(2, 2), r));
+  EXPECT_FALSE(w.prepare(H, -Matrix::Identity(2, 2), r));  // R not positive definite
+  Matrix H_nan = H;
+  H_nan(1, 4) = std::nan("");
+  EXPECT_FALSE(w.prepare(H_nan, Matrix::Identity(2, 2), r));
+  Vector r_inf = r;
+  r_inf(1) = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(w.prepare(H, Matrix::Identity(2, 2), r_inf));
+  EXPECT_FALSE(w.prepare(H, Matrix::Identity(3, 3), r));  // sizes
+  EXPECT_FALSE(WhitenedMeasurement<7>::supports(7, 7));
+}
+
+TEST(ObservedPosterior, NoObservedStatesGivesZero) {
+  const Eigen::Matrix<double, 7, 7> Y = Eigen::Matrix<double, 7, 7>::Zero();
+  const Eigen::Matrix<double, 7, 1> y = Eigen::Matrix<double, 7, 1>::Zero();
+  const Eigen::Matrix<double, 7, 7> M = Eigen::Matrix<double, 7, 7>::Identity();
+  double q = 1.0;
+  Eigen::Matrix<double, 7, 1> dx = Eigen::Matrix<double, 7, 1>::Ones();
+  ASSERT_TRUE(observedPosterior<7>(Y, y, M, true, q, dx));
+  EXPECT_EQ(q, 0.0);
+  EXPECT_EQ(dx.norm(), 0.0);
+}
+
+}  // namespace
+}  // namespace core
+}  // namespace dkff_localization
