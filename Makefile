@@ -11,7 +11,7 @@ JOBS ?= 2
 SOURCE_WS := source $(WS)/devel/setup.bash
 CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 -j$(JOBS)
 
-.PHONY: all setup build test test-core test-ros test-python lint colcon-check benchmark demo evaluate clean
+.PHONY: all setup build test test-core test-ros test-python lint colcon-check benchmark demo evaluate fuzz clean
 
 all: build
 
@@ -38,6 +38,7 @@ test: build lint
 	$(SOURCE_WS) && cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
 	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
 	$(MAKE) --no-print-directory colcon-check
+	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
 
 lint: setup $(WS)/src/dkff_localization
@@ -64,6 +65,21 @@ demo: build
 evaluate: build
 	$(SOURCE_WS) && cd $(ROOT) && python3 scripts/reproduce_paper --out $(BUILD)/evaluation \
 	  --images $(ROOT)/docs/images $(EVALUATE_ARGS)
+
+# libFuzzer target over the measurement models, the DKFF and the message conversion (test/fuzz, docs/ROBUSTNESS.md):
+# clang with ASan and UBSan in its own build dir, FUZZ_SECONDS of fuzzing; the corpus grows in .build/fuzz/corpus,
+# a crashing input lands in .build/fuzz/artifacts (reproduce: .build/fuzz/fuzz_measurements <file>).
+FUZZ_SECONDS ?= 60
+FUZZ := $(BUILD)/fuzz
+fuzz: build
+	cmake -S $(ROOT)/test/fuzz -B $(FUZZ) -DCMAKE_CXX_COMPILER=clang++ -DDKFF_MSG_INCLUDE_DIR=$(WS)/devel/include
+	cmake --build $(FUZZ) -j$(JOBS)
+	@mkdir -p $(FUZZ)/corpus $(FUZZ)/artifacts
+	@python3 -c 'import random, sys; r = random.Random(1); [open("%s/seed%d" % (sys.argv[1], i), "wb").write(bytes([i]) + \
+	  bytes(r.randrange(256) for _ in range(3000))) for i in range(4)]' $(FUZZ)/corpus
+	$(FUZZ)/fuzz_measurements -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -len_control=0 -timeout=60 \
+	  -artifact_prefix=$(FUZZ)/artifacts/ -print_final_stats=1 $(FUZZ)/corpus 2>&1 | grep -v -e '^#' -e NEW_FUNC ; \
+	  exit $${PIPESTATUS[0]}
 
 clean:
 	rm -rf $(BUILD)
