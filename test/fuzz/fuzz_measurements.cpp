@@ -136,8 +136,8 @@ void fuzzDkff(FuzzInput& in) {
   std::shared_ptr<const core::MotionModel> model;
   core::MotionParams params;
   params.profile = in.flag() ? core::VehicleProfile::kCar : core::VehicleProfile::kSkid;
-  // Few sub-steps per prediction: a 120 s interval of 2000 instrumented sub-steps would cost a second per input
-  // (the sub-step cap itself is exercised here; fuzzPrediction covers the default step lengths).
+  // Few sub-steps per prediction: a 120 s interval of 2000 instrumented sub-steps would cost a second per
+  // input (the sub-step cap itself is exercised here; fuzzPrediction covers the default step lengths).
   params.max_step_s = in.real(0.01, 0.5);
   params.max_substeps = in.range(1, 100);
   if (in.flag()) {
