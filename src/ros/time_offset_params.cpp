@@ -40,9 +40,9 @@ void applyTimeOffsetSeeds(const ParamReader& seeds, std::vector<InputParams>& in
 std::string timeOffsetSeedsYaml(const LocalizerCore& core, double stamp_s) {
   std::ostringstream out;
   out << "# dkff_localization time offsets at t = " << std::fixed << std::setprecision(3) << stamp_s
-      << " s. Load this file over the configuration (rosparam load / <rosparam file=...> in the node's\n"
-         "# namespace, or dkff_replay --config): each value replaces its input's time_offset [s]; an online\n"
-         "# estimate goes on from there (docs/LATENCY.md).\n";
+      << " s (docs/LATENCY.md). Load this file over the\n"
+         "# configuration (rosparam load, <rosparam file> in the node's namespace, dkff_replay --config):\n"
+         "# each value replaces its input's time_offset [s]; an online estimate goes on from there.\n";
   out << std::defaultfloat << std::setprecision(6) << "time_offset_seeds:\n";
   for (std::size_t i = 0; i < core.numInputs(); ++i) {
     const InputParams& in = core.params().inputs[i];

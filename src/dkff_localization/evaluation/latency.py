@@ -264,6 +264,8 @@ def plot_offsets(path, turning, straight=None):
         ax.plot(t, o["offset_s"], color="tab:blue", label="estimate")
         ax.axhline(TRUTH_BY_INPUT[name], color="black", ls="--", label="truth")
         ax.axhspan(TRUTH_BY_INPUT[name] - 0.02, TRUTH_BY_INPUT[name] + 0.02, color="0.85", label="truth +- 0.02 s")
+        if drive == "turning":   # the first seconds' wide band would hide the converged estimate
+            ax.set_ylim(TRUTH_BY_INPUT[name] - 0.1, TRUTH_BY_INPUT[name] + 0.1)
         ax.set_ylabel("offset [s]")
         ax.set_title("%s: %s" % (drive, name), fontsize=9)
         ax.grid(True, alpha=0.3)
