@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "dkff_localization/core/consistency_monitor.h"
+#include "dkff_localization/core/small_cholesky.h"
 
 namespace dkff_localization {
 namespace core {
@@ -256,39 +257,6 @@ bool informationAccumulate(const Matrix& H, const Matrix& R, const Vector& r,
   return g.accumulate(R, r, dx, Y, y, r_Rinv_r);
 }
 
-namespace {
-
-// psdPseudoInverseQuadratic (consistency_monitor.h) on a k x k column-major array, in place.
-double pivotedQuadratic(double* A, double* x, int k, double rel_tol, int& rank) {
-  rank = 0;
-  double first_pivot = 0.0, q = 0.0;
-  for (int j = 0; j < k; ++j) {
-    int p = j;
-    for (int i = j + 1; i < k; ++i) {
-      if (A[i * k + i] > A[p * k + p]) p = i;
-    }
-    if (j == 0) first_pivot = A[p * k + p];
-    if (!(A[p * k + p] > rel_tol * first_pivot) || !(first_pivot > 0.0)) break;
-    if (p != j) {  // symmetric permutation of rows/columns j and p
-      for (int i = 0; i < k; ++i) std::swap(A[i * k + j], A[i * k + p]);
-      for (int i = 0; i < k; ++i) std::swap(A[j * k + i], A[p * k + i]);
-      std::swap(x[j], x[p]);
-    }
-    const double l_jj = std::sqrt(A[j * k + j]);
-    const double t = x[j] / l_jj;
-    q += t * t;
-    double* l = A + j * k;  // column j below the diagonal becomes l = A(:, j) / l_jj
-    for (int i = j + 1; i < k; ++i) l[i] /= l_jj;
-    for (int i = j + 1; i < k; ++i) x[i] -= l[i] * t;
-    for (int c = j + 1; c < k; ++c) {
-      for (int i = j + 1; i < k; ++i) A[c * k + i] -= l[i] * l[c];
-    }
-    ++rank;
-  }
-  return q;
-}
-
-}  // namespace
 
 // localMasterStatistic on the states the filter observes: Y and y vanish outside them, so Y + Y M Y does too.
 template <int N>
@@ -333,7 +301,7 @@ double observedLocalMasterStatistic(const Eigen::Matrix<double, N, N>& Y,
       dof = 0;
       return std::numeric_limits<double>::quiet_NaN();
     }
-    return pivotedQuadratic(A, x, k, 1e-10, dof);
+    return small::pivotedQuadratic(A, x, k, 1e-10, dof);
   }
   using MatKK = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, N, N>;
   using VecK = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, N, 1>;

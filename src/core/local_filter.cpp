@@ -160,9 +160,13 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
 
   // Local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20), on the observed states only; dx = P_i y
   // is needed only to relinearize.
+  symmetrizeFromUpper(Y_);
   const bool iterate = config_.max_iterations > 1;
-  double y_P_y = 0.0;
-  if (!posterior(prior, Y_, y_, iterate, y_P_y, dx_)) {
+  double y_P_y = 0.0, consistency = 0.0;
+  int dof = 0;
+  bool have_consistency = false;  // from the same factorization, when no iteration changes Y and y
+  if (!posterior(prior, Y_, y_, iterate, y_P_y, dx_, iterate ? nullptr : &consistency, &dof,
+                 have_consistency)) {
     stats_.rejected_invalid += accepted_.size();
     return false;
   }
@@ -183,16 +187,17 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
       ok = ok && accumulate(*a.measurement, *a.model, idx, x_lin_, dx_lin, false, Y_next_, y_next_, unused);
     }
     if (!ok) break;  // h undefined at the iterate: keep the last good linearization
+    symmetrizeFromUpper(Y_next_);
     double unused_q = 0.0;
-    if (!posterior(prior, Y_next_, y_next_, true, unused_q, dx_next_)) break;
+    bool unused_flag = false;
+    if (!posterior(prior, Y_next_, y_next_, true, unused_q, dx_next_, nullptr, nullptr, unused_flag)) break;
     const double change = (dx_next_ - dx_).norm();
     Y_.swap(Y_next_), y_.swap(y_next_), dx_.swap(dx_next_);
     if (change <= 1e-10 * (1.0 + dx_.norm())) break;
   }
 
   // Fault detection: x_i - m against N(0, M - P_i), in information form.
-  int dof = 0;
-  const double consistency = observedLocalMasterStatistic<N>(Y_, y_, prior.M, dof);
+  if (!have_consistency) consistency = observedLocalMasterStatistic<N>(Y_, y_, prior.M, dof);
   stats_.nis = nis;
   monitor_.addNis(prior.t_s, nis, dof_nis);
   stats_.nis_average = monitor_.nisAverage();
@@ -207,7 +212,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
     return false;
   }
   stats_.used += accepted_.size();
-  out.Y = 0.5 * (Y_ + Y_.transpose());
+  out.Y = Y_;  // symmetric (symmetrizeFromUpper)
   out.y = y_;
   if (consistent) has_support_ = true, support_time_s_ = prior.t_s, support_Y_ = out.Y;
   return true;
@@ -215,8 +220,13 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
 
 template <int N>
 bool LocalFilter<N>::posterior(const FeedbackPrior<N>& prior, const MatrixN& Y, const VectorN& y,
-                               bool want_dx, double& y_P_y, VectorN& dx) {
-  if (observedPosterior<N>(Y, y, prior.M, want_dx, y_P_y, dx)) return true;
+                               bool want_dx, double& y_P_y, VectorN& dx, double* consistency, int* dof,
+                               bool& have_consistency) {
+  have_consistency = false;
+  if (observedPosterior<N>(Y, y, prior.M, want_dx, y_P_y, dx, consistency, dof)) {
+    have_consistency = consistency != nullptr;
+    return true;
+  }
   // Fallback (state sizes beyond its stack storage, or M_cc not numerically positive definite): the full
   // n x n solve.
   info_llt_.compute(prior.M_inv + Y);
@@ -256,7 +266,7 @@ bool LocalFilter<N>::probe(const FeedbackPrior<N>& prior, const MotionModel& mod
     }
   }
   if (count == 0) return false;
-  Y = (0.5 * (Y + Y.transpose())).eval();
+  symmetrizeFromUpper(Y);
   const Eigen::SelfAdjointEigenSolver<MatrixN> es(Y);
   if (es.info() != Eigen::Success) return false;
   const double largest = es.eigenvalues().cwiseAbs().maxCoeff();

@@ -75,10 +75,22 @@ void MasterFilter<N>::predictTo(double t_s, const MotionModel& model) {
       Q_dyn_.cols() != n_ || !x_dyn_.allFinite() || !F_dyn_.allFinite() || !Q_dyn_.allFinite()) {
     return;  // a model that cannot predict this state: keep the estimate (time advances)
   }
-  const MatrixN F = F_dyn_;
-  const MatrixN FM = F.lazyProduct(M_);
+  // M <- F M F^T + Q over F's non-zero entries: F is the identity plus a few couplings (13 x 13 dense
+  // products cost three times as much).
+  MatrixN FM = MatrixN::Zero(n_, n_);  // FM(i, :) = sum_k F(i, k) M(k, :)
   MatrixN M = Q_dyn_;
-  M.noalias() += FM.lazyProduct(F.transpose());
+  for (int k = 0; k < n_; ++k) {
+    for (int i = 0; i < n_; ++i) {
+      const double f = F_dyn_(i, k);
+      if (f != 0.0) FM.row(i) += f * M_.row(k);
+    }
+  }
+  for (int k = 0; k < n_; ++k) {  // M(:, j) += sum_k FM(:, k) F(j, k)
+    for (int j = 0; j < n_; ++j) {
+      const double f = F_dyn_(j, k);
+      if (f != 0.0) M.col(j) += f * FM.col(k);
+    }
+  }
   if (!makeSymmetricPositiveDefinite(M)) return;
   m_ = x_dyn_;
   M_ = M;

@@ -1,6 +1,7 @@
 // The stack-only measurement algebra of the fixed-size local filters (information_update.h): whitened
 // measurements and the local posterior on the observed states.
 #include <cmath>
+#include <limits>
 
 #include "dkff_localization/core/information_update.h"
 #include "dkff_localization/core/small_cholesky.h"
@@ -163,11 +164,10 @@ void WhitenedMeasurement<N>::accumulateFixed(const VectorN& dx, MatrixN& Y, Vect
     for (int a = 0; a < D; ++a) vy += Wj[a] * wt[a];
     y(cols_[j]) += vy;
     double* Yj = Yd + cols_[j] * n;
-    for (int i = 0; i <= j; ++i) {
+    for (int i = 0; i <= j; ++i) {  // the upper triangle only (cols_ ascending), see accumulate()
       double v = 0.0;
       for (int a = 0; a < D; ++a) v += W_[i][a] * Wj[a];
       Yj[cols_[i]] += v;
-      if (i != j) Yd[cols_[i] * n + cols_[j]] += v;
     }
   }
 }
@@ -175,7 +175,7 @@ void WhitenedMeasurement<N>::accumulateFixed(const VectorN& dx, MatrixN& Y, Vect
 template <int N>
 bool observedPosterior(const Eigen::Matrix<double, N, N>& Y, const Eigen::Matrix<double, N, 1>& y,
                        const Eigen::Matrix<double, N, N>& M, bool want_dx, double& y_P_y,
-                       Eigen::Matrix<double, N, 1>& dx) {
+                       Eigen::Matrix<double, N, 1>& dx, double* consistency, int* dof) {
   constexpr int kCap = WhitenedMeasurement<N>::kMaxCols;
   const int n = static_cast<int>(Y.rows());
   if (n > kCap) return false;
@@ -202,6 +202,27 @@ bool observedPosterior(const Eigen::Matrix<double, N, N>& Y, const Eigen::Matrix
       double v = i == j ? 1.0 : 0.0;
       for (int m = i; m < k; ++m) v += L[i * k + m] * G[j * k + m];
       B[j * k + i] = v;
+    }
+  }
+  if (consistency != nullptr && dof != nullptr) {
+    // The local-vs-master statistic y_c^T (Y_cc + G G^T)^+ y_c (consistency_monitor.h), symmetric by
+    // construction.
+    double A[kCap * kCap], x[kCap];
+    bool finite = true;
+    for (int j = 0; j < k; ++j) {
+      x[j] = y(cols[j]);
+      finite = finite && std::isfinite(x[j]);
+      for (int i = j; i < k; ++i) {
+        double v = 0.5 * (Y(cols[i], cols[j]) + Y(cols[j], cols[i]));
+        for (int m = 0; m < k; ++m) v += G[m * k + i] * G[m * k + j];
+        finite = finite && std::isfinite(v);
+        A[j * k + i] = A[i * k + j] = v;
+      }
+    }
+    if (finite) {
+      *consistency = small::pivotedQuadratic(A, x, k, 1e-10, *dof);
+    } else {
+      *consistency = std::numeric_limits<double>::quiet_NaN(), *dof = 0;
     }
   }
   if (!small::choleskyInPlace(B, k)) return false;
@@ -232,7 +253,7 @@ template class WhitenedMeasurement<Eigen::Dynamic>;
 #define DKFF_INSTANTIATE(N)                                                                                  \
   template bool observedPosterior<N>(const Eigen::Matrix<double, N, N>&, const Eigen::Matrix<double, N, 1>&, \
                                      const Eigen::Matrix<double, N, N>&, bool, double&,                      \
-                                     Eigen::Matrix<double, N, 1>&);
+                                     Eigen::Matrix<double, N, 1>&, double*, int*);
 DKFF_INSTANTIATE(13)
 DKFF_INSTANTIATE(7)
 DKFF_INSTANTIATE(Eigen::Dynamic)

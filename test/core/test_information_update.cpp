@@ -94,12 +94,13 @@ void checkWhitenedAgainstDense(int n) {
     VectorN y = VectorN::Zero(n);
     double rr = 0.0;
     w.accumulate(dx, Y, y, rr);
+    EXPECT_EQ(Y.template triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 0.0);  // upper only
+    symmetrizeFromUpper(Y);
     const Matrix Rinv = R.inverse();
     EXPECT_NEAR((Matrix(Y) - H.transpose() * Rinv * H).norm(), 0.0, 1e-8 * (1.0 + Y.norm()));
     EXPECT_NEAR((Vector(y) - H.transpose() * Rinv * (r + H * Vector(dx))).norm(), 0.0,
                 1e-8 * (1.0 + y.norm()));
     EXPECT_NEAR(rr, r.dot(Rinv * r), 1e-8 * (1.0 + rr));
-    EXPECT_EQ((Y - Y.transpose()).norm(), 0.0);  // exactly symmetric
 
     // Local posterior on the observed states against the full solve of (M^-1 + Y) dx = y.
     double q = 0.0;
@@ -109,6 +110,15 @@ void checkWhitenedAgainstDense(int n) {
     const Vector full = info.llt().solve(Vector(y));
     EXPECT_NEAR((Vector(post) - full).norm(), 0.0, 1e-7 * (1.0 + full.norm()));
     EXPECT_NEAR(q, Vector(y).dot(full), 1e-7 * (1.0 + std::abs(q)));
+
+    // The local-vs-master statistic from the same factorization.
+    double T = -1.0, q2 = 0.0;
+    int dof = -1, dof_ref = -2;
+    ASSERT_TRUE(observedPosterior<N>(Y, y, M, false, q2, post, &T, &dof));
+    const double T_ref = observedLocalMasterStatistic<N>(Y, y, M, dof_ref);
+    EXPECT_NEAR(T, T_ref, 1e-7 * (1.0 + T_ref));
+    EXPECT_EQ(dof, dof_ref);
+    EXPECT_EQ(q2, q);
   }
 }
 

@@ -39,7 +39,8 @@ class WhitenedMeasurement {
   bool prepare(const Matrix& H, const Matrix& R, const Vector& r);
   /// d2 = r^T (H M H^T + R)^-1 r. False when the innovation covariance is not positive definite.
   bool mahalanobis(const MatrixN& M, double& d2) const;
-  /// Y += H^T R^-1 H, y += H^T R^-1 (r + H dx), r_Rinv_r += r^T R^-1 r.
+  /// Y += H^T R^-1 H, y += H^T R^-1 (r + H dx), r_Rinv_r += r^T R^-1 r. Writes Y's upper triangle only: copy
+  /// it to the lower one (symmetrizeFromUpper) after the last accumulation.
   void accumulate(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const;
 
  private:
@@ -59,14 +60,24 @@ class WhitenedMeasurement {
   double r_Rinv_r_ = 0.0;
 };
 
+/// A(i, j) = A(j, i) for i > j: the lower triangle from the upper one.
+template <typename MatrixType>
+void symmetrizeFromUpper(MatrixType& A) {
+  for (Eigen::Index j = 0; j < A.cols(); ++j) {
+    for (Eigen::Index i = j + 1; i < A.rows(); ++i) A(i, j) = A(j, i);
+  }
+}
+
 /// The local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20) on the observed states c (positive
 /// diagonal of Y; Y and y vanish elsewhere), without the n x n solve: with M_cc = L L^T and
 /// B = I + L^T Y_cc L (eigenvalues >= 1), y^T P_i y = u^T B^-1 u for u = L^T y_c, and
-/// P_i y = M_{:,c} L^-T B^-1 u. dx is filled only when want_dx. False when M_cc is not positive definite.
+/// P_i y = M_{:,c} L^-T B^-1 u. dx is filled only when want_dx. With consistency non-null it also returns
+/// observedLocalMasterStatistic(Y, y, M, *dof) from the same factor (Y_cc + Y_cc M_cc Y_cc = Y_cc + G G^T,
+/// G = Y_cc L). False when M_cc is not positive definite (then nothing is returned).
 template <int N>
 bool observedPosterior(const Eigen::Matrix<double, N, N>& Y, const Eigen::Matrix<double, N, 1>& y,
                        const Eigen::Matrix<double, N, N>& M, bool want_dx, double& y_P_y,
-                       Eigen::Matrix<double, N, 1>& dx);
+                       Eigen::Matrix<double, N, 1>& dx, double* consistency = nullptr, int* dof = nullptr);
 
 /// localMasterStatistic (consistency_monitor.h) on the states the filter observes (non-zero diagonal of Y):
 /// Y and y vanish outside them, and so does Y + Y M Y.

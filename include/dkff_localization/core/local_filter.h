@@ -110,9 +110,11 @@ class LocalFilter {
                   const Vector& x_lin, const VectorN& dx_lin, bool reuse, MatrixN& Y, VectorN& y,
                   double& r_Rinv_r);
 
-  /// y^T P_i y and (with want_dx) dx = P_i y of the local posterior P_i^-1 = M^-1 + Y. False if not PD.
+  /// y^T P_i y and (with want_dx) dx = P_i y of the local posterior P_i^-1 = M^-1 + Y. With consistency
+  /// non-null it may also compute the local-vs-master statistic from the same factor (have_consistency
+  /// tells). False if not PD.
   bool posterior(const FeedbackPrior<N>& prior, const MatrixN& Y, const VectorN& y, bool want_dx,
-                 double& y_P_y, VectorN& dx);
+                 double& y_P_y, VectorN& dx, double* consistency, int* dof, bool& have_consistency);
 
   LocalFilterConfig config_;
   int state_size_;

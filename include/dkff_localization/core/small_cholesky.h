@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cmath>
+#include <utility>
 
 namespace dkff_localization {
 namespace core {
@@ -89,6 +90,38 @@ inline void inverseFromCholesky(const double* L, int n_runtime, double* inv, dou
       inv[i * n + j] = v;
     }
   }
+}
+
+/// psdPseudoInverseQuadratic (consistency_monitor.h) on a k x k symmetric column-major array: x^T A^+ x by a
+/// diagonally pivoted Cholesky factorization that stops at the first pivot below rel_tol * the largest; rank
+/// = the pivots taken. A and x are overwritten.
+inline double pivotedQuadratic(double* A, double* x, int k, double rel_tol, int& rank) {
+  rank = 0;
+  double first_pivot = 0.0, q = 0.0;
+  for (int j = 0; j < k; ++j) {
+    int p = j;
+    for (int i = j + 1; i < k; ++i) {
+      if (A[i * k + i] > A[p * k + p]) p = i;
+    }
+    if (j == 0) first_pivot = A[p * k + p];
+    if (!(A[p * k + p] > rel_tol * first_pivot) || !(first_pivot > 0.0)) break;
+    if (p != j) {  // symmetric permutation of rows/columns j and p
+      for (int i = 0; i < k; ++i) std::swap(A[i * k + j], A[i * k + p]);
+      for (int i = 0; i < k; ++i) std::swap(A[j * k + i], A[p * k + i]);
+      std::swap(x[j], x[p]);
+    }
+    const double l_jj = std::sqrt(A[j * k + j]);
+    const double t = x[j] / l_jj;
+    q += t * t;
+    double* l = A + j * k;  // column j below the diagonal becomes l = A(:, j) / l_jj
+    for (int i = j + 1; i < k; ++i) l[i] /= l_jj;
+    for (int i = j + 1; i < k; ++i) x[i] -= l[i] * t;
+    for (int c = j + 1; c < k; ++c) {
+      for (int i = j + 1; i < k; ++i) A[c * k + i] -= l[i] * l[c];
+    }
+    ++rank;
+  }
+  return q;
 }
 
 }  // namespace small
