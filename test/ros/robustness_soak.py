@@ -1,0 +1,34 @@
+#!/usr/bin/env python3
+"""Short soak (issue 7, the bounded version of scripts/soak_test): a few simulated minutes, accelerated, with
+the node's RSS and CPU per measurement sampled from /proc; memory must stay within a bound and neither the CPU
+per measurement nor the fusion lag may creep."""
+import time
+import unittest
+
+import rospy
+import rostest
+from dkff_localization.robustness import soak
+
+
+class Soak(unittest.TestCase):
+    def test_memory_and_latency_do_not_creep(self):
+        rospy.init_node("robustness_soak")
+        recorder = soak.SoakRecorder()
+        last = {"t": None, "wall": time.monotonic()}
+
+        def clock_stopped():   # the simulator has finished its drive
+            t = rospy.get_time()
+            if t != last["t"]:
+                last["t"], last["wall"] = t, time.monotonic()
+            return t > 0.0 and time.monotonic() - last["wall"] > 5.0
+        samples = recorder.run(clock_stopped, period_s=rospy.get_param("~period", 1.0))
+        summary = soak.analyze(samples)
+        rospy.loginfo("soak summary: %s", summary)
+        self.assertGreater(summary["simulated_s"], 0.8 * rospy.get_param("~duration"), summary)
+        failures = soak.check(summary, max_growth_mb=rospy.get_param("~max_growth_mb", 15.0))
+        self.assertEqual(failures, [], "%s\n%s" % (failures, summary))
+        self.assertLess(summary["error_m_median"], 1.0, summary)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("dkff_localization", "robustness_soak", Soak)
