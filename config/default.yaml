@@ -65,6 +65,12 @@ initialization:
   phi_stddev: 0.1           # [rad] steering angle. [default 0.1]
   c0_stddev: 0.001          # [1/m] vertical curvature. [default 0.001]
   c1_stddev: 0.0001         # [1/m^2] its rate of change. [default 0.0001]
+  road_from_map: true       # gps mode, 3d: the start height and climb angle from the map's ground-level
+                            # polylines around the start (the vehicle stands on the road; GPS altitude is
+                            # ~1 m noisy and lane lines linearized 1 m off converge to a wrong pose). [default true]
+  road_radius: 8.0          # [m] horizontal search radius of those polylines. [default 8.0]
+  road_polyline_types: [line_thin, line_thick, stop_line, curbstone, road_border, virtual]   # ground-level
+                            # polyline types (not sign or light faces). [default as shown]
 
 map:
   source: topic             # topic: the latched `map` (HdMap); service: regions from `get_map_region` around
@@ -104,7 +110,10 @@ map:
 #   points3d: max_range [m, 60.0: landmarks this close to the sensor are association candidates when
 #             map_id = 0], max_candidates [30]
 #   camera_points, camera_lines: camera_info_topic (required), min_depth [m, 0.5], max_range [m, 60.0],
-#             max_candidates [30]; camera_lines also polyline_types [list, []: all types]
+#             max_candidates [30]; camera_lines also polyline_types [list, []: all types] and
+#             max_yaw_stddev [rad, 0 = never wait: lines wait while the heading stddev is larger, since a few
+#             degrees match a detection to the wrong segment of a curved polyline and the update converges to
+#             a wrong pose with a tight covariance; 0.02 after a GPS start, config/full_sensor_suite.yaml]
 inputs:
   - name: gps
     type: gps

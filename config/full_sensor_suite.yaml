@@ -22,7 +22,11 @@ inputs:
   - name: imu
     type: imu
     topic: imu/data
-    use_longitudinal_accel: true
+    # Not the specific force: its x component is g sin(alpha) + dv/dt, and no state holds dv/dt. The demo
+    # drive accelerates at 1 m/s^2 for 4-5 s (= 5.8 deg of climb angle) and brakes at 2 m/s^2; fused as white
+    # noise at 100 Hz that pulls the climb angle off by degrees with a 0.3 deg sigma (position NEES in the
+    # hundreds). The climb angle comes from the lane lines, landmarks, road height and GPS instead.
+    use_longitudinal_accel: false
   - name: steering
     type: steering
     topic: vehicle/steering_angle
@@ -45,3 +49,6 @@ inputs:
     camera_info_topic: camera/camera_info
     max_range: 50.0
     polyline_types: [line_thin, line_thick, stop_line]
+    # Wait for 1.1 deg of heading stddev: the GPS start in a curve has ~8 deg, and lines matched from there
+    # to the wrong segments of curved markings converged to a wrong pose with a tight covariance.
+    max_yaw_stddev: 0.02

@@ -83,7 +83,11 @@ sensors:
     rate_hz: 10.0                 # [Hz] [default 10.0]
     latency_s: 0.0                # [s] [default 0.0]
     frame_id: base_link           # [default base_link]
-    distance_m: 20.0              # [m] d: measured this far ahead along the road. [default 20.0]
+    # [m] d: measured this far ahead along the road. Eq 10 holds while the vertical curvature is one clothoid
+    # over [0, d]; the demo town's hills change it within 10 m transitions, so at d = 20 m the local
+    # (c0, c1) model misses the true height by 0.14 m rms (max 0.43 m) against sigma 0.05 m and the
+    # localizer gates and excludes the input; at 10 m by 0.012 m rms (max 0.041 m). [default 20.0]
+    distance_m: 10.0
     sigma_m: 0.05                 # [m] white noise on h. [default 0.05]
   lidar:                          # any 3D sensor: landmark positions in its own frame
     enabled: true

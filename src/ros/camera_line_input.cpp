@@ -32,6 +32,13 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
   if (msg.lines.empty()) return c;
   if (!ctx.map) return Conversion::notReady("no map yet");
   if (!ctx.state) return Conversion::notReady("not initialized");
+  if (p.max_yaw_stddev_rad > 0.0 && ctx.covariance && ctx.idx.yaw >= 0) {
+    const double yaw_stddev = std::sqrt(std::max((*ctx.covariance)(ctx.idx.yaw, ctx.idx.yaw), 0.0));
+    if (yaw_stddev > p.max_yaw_stddev_rad) {
+      return Conversion::notReady("heading stddev " + std::to_string(yaw_stddev) +
+                                  " rad > max_yaw_stddev: the lines' map segments cannot be told apart yet");
+    }
+  }
   std::shared_ptr<const core::CameraProjection> cam;
   Conversion made = makeCameraProjection(msg.header.frame_id, msg.header.stamp, ctx, cam);
   if (made.status != Conversion::Status::kOk) return made;

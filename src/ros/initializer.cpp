@@ -112,10 +112,21 @@ std::optional<InitialState> Initializer::addGpsFix(double stamp_s, const GpsFixI
   const double turn_rad = rate_count > 0 ? rate_sum / rate_count * half_track_s : 0.0;
   const double yaw_mid = std::atan2(v.y(), v.x());
   const double yaw = core::wrapAngle(yaw_mid + turn_rad);
-  const double alpha = idx_.alpha >= 0 ? std::atan2(v.z(), speed_h) : 0.0;
+  // Climb angle: the fitted vertical velocity over the speed carries the GPS altitude noise (1 m over a 15 m
+  // track at 5 m/s: ~0.1 rad), so it is fused with the prior alpha = 0 +- alpha_stddev (roads are mostly
+  // level) by the two variances; the map's road grade replaces both when there is a map (LocalizerCore).
+  double alpha = 0.0, var_alpha = params_.alpha_stddev_rad * params_.alpha_stddev_rad;
+  if (idx_.alpha >= 0 && speed_h > 0.1) {
+    const double var_fit = cov_mean(2, 2) / stt / (speed_h * speed_h);
+    const double alpha_fit = std::atan2(v.z(), speed_h);
+    alpha = var_alpha / (var_alpha + var_fit) * alpha_fit;
+    var_alpha = var_alpha * var_fit / (var_alpha + var_fit);
+  }
   const core::Matrix3 R = (Eigen::AngleAxisd(yaw, core::Vector3::UnitZ()) *
                            Eigen::AngleAxisd(-alpha, core::Vector3::UnitY())).toRotationMatrix();
-  InitialState s = makeState(stamp_s, fix.antenna_map_m - R * fix.lever_arm_m, yaw, alpha, v.norm());
+  InitialState s =
+      makeState(stamp_s, fix.antenna_map_m - R * fix.lever_arm_m, yaw, alpha, speed_h / std::cos(alpha));
+  if (idx_.alpha >= 0) s.P(idx_.alpha, idx_.alpha) = std::max(var_alpha, 1e-8);
 
   const int np = idx_.z >= 0 ? 3 : 2;
   const int cols[3] = {idx_.x, idx_.y, idx_.z};

@@ -9,6 +9,7 @@
 #include "dkff_localization/core/filter2d.h"
 #include "dkff_localization/core/filter3d.h"
 #include "dkff_localization/ros/message_checks.h"
+#include "dkff_localization/ros/road_surface.h"
 #include "dkff_localization/ros/state_output.h"
 
 namespace dkff_localization {
@@ -108,6 +109,7 @@ InputContext LocalizerCore::context(const InputSlot& slot) const {
   ctx.base_frame = params_.base_frame;
   ctx.idx = stateIndex();
   ctx.state = dkff_->initialized() ? &dkff_->state() : nullptr;
+  ctx.covariance = dkff_->initialized() ? &dkff_->covariance() : nullptr;
   ctx.map = map_cache_.get();
   ctx.geodetic = &geodetic_;
   ctx.intrinsics = slot.intrinsics;
@@ -243,6 +245,37 @@ void LocalizerCore::initialize(const InitialState& s, const std::string& how) {
   log(LogLevel::kInfo, msg.str());
 }
 
+void LocalizerCore::applyRoadSurface(InitialState& s) const {
+  const InitializationParams& ip = params_.initialization;
+  const core::StateIndex& idx = time_offsets_ ? time_offsets_->base().index() : dkff_->motionModel().index();
+  const MapSnapshotConstPtr map = map_cache_.get();
+  if (!ip.road_from_map || idx.z < 0 || !map) return;
+  RoadSurfaceQuery q;
+  q.position_m = core::Vector3(s.x(idx.x), s.x(idx.y), s.x(idx.z));
+  q.z_tolerance_m = 3.0 * std::sqrt(std::max(s.P(idx.z, idx.z), 0.0)) + 1.0;
+  q.yaw_rad = s.x(idx.yaw);
+  q.radius_m = ip.road_radius_m;
+  q.types = ip.road_polyline_types;
+  const auto road = roadSurfaceAt(*map, q);
+  if (!road) return;
+  // base_link is on the ground: the road height is its height, independent of the GPS fix.
+  auto replace = [&s](int i, double value, double variance) {
+    s.x(i) = value;
+    s.P.row(i).setZero();
+    s.P.col(i).setZero();
+    s.P(i, i) = variance;
+  };
+  replace(idx.z, road->z_m, road->z_variance_m2);
+  if (road->has_alpha && idx.alpha >= 0) {
+    replace(idx.alpha, road->alpha_rad, road->alpha_variance_rad2);
+    if (idx.vz >= 0) s.x(idx.vz) = std::hypot(s.x(idx.vx), s.x(idx.vy)) * std::tan(road->alpha_rad);
+  }
+  std::ostringstream msg;
+  msg << "road surface from " << road->polylines << " map polyline(s): z = " << road->z_m << " m, "
+      << (road->has_alpha ? "climb angle = " + std::to_string(road->alpha_rad) + " rad" : "no grade");
+  log(LogLevel::kInfo, msg.str());
+}
+
 void LocalizerCore::addGps(std::size_t input, const sensor_msgs::NavSatFix& msg, double now_s) {
   submitMessage(input, msg, now_s, [this](const sensor_msgs::NavSatFix& m, const InputContext& ctx) {
     if (initialized() || params_.initialization.mode != "gps") return convertGps(m, ctx);
@@ -251,7 +284,10 @@ void LocalizerCore::addGps(std::size_t input, const sensor_msgs::NavSatFix& msg,
     Conversion c = gpsFixToMap(m, ctx, fix);
     c.stamp_s = m.header.stamp.toSec();
     if (c.status == Conversion::Status::kOk) {
-      if (auto s = initializer_.addGpsFix(c.stamp_s, fix)) initialize(*s, "from the GPS track");
+      if (auto s = initializer_.addGpsFix(c.stamp_s, fix)) {
+        applyRoadSurface(*s);
+        initialize(*s, "from the GPS track");
+      }
     }
     return c;
   });

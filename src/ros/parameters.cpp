@@ -76,6 +76,9 @@ void loadInitialization(const ParamReader& r, InitializationParams& p) {
   p.phi_stddev_rad = r.getPositive("phi_stddev", p.phi_stddev_rad);
   p.c0_stddev_per_m = r.getPositive("c0_stddev", p.c0_stddev_per_m);
   p.c1_stddev_per_m2 = r.getPositive("c1_stddev", p.c1_stddev_per_m2);
+  p.road_from_map = r.getBool("road_from_map", p.road_from_map);
+  p.road_radius_m = r.getPositive("road_radius", p.road_radius_m);
+  p.road_polyline_types = r.getStrings("road_polyline_types", p.road_polyline_types);
 }
 
 void loadMap(const ParamReader& r, MapParams& p) {
@@ -164,7 +167,10 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.max_range_m = r.getPositive("max_range", p.max_range_m);
       p.max_candidates = r.getInt("max_candidates", p.max_candidates);
       if (p.max_candidates < 1) r.fail("max_candidates", "must be >= 1");
-      if (p.type == InputType::kCameraLines) p.polyline_types = r.getStrings("polyline_types", {});
+      if (p.type == InputType::kCameraLines) {
+        p.polyline_types = r.getStrings("polyline_types", {});
+        p.max_yaw_stddev_rad = r.getNonNegative("max_yaw_stddev", p.max_yaw_stddev_rad);
+      }
       break;
   }
   return p;

@@ -83,7 +83,7 @@ def test_values_are_sane(recorded):
     dets = [d for frame in rec["lidar/landmarks"]["samples"] for d in frame]
     assert dets and all(np.linalg.norm(d[1:]) <= 55.0 for d in dets)
     heights = np.array(rec["road_height"]["samples"])
-    assert np.all(heights[:, 0] == 20.0) and np.all(np.abs(heights[:, 1]) < 2.0)
+    assert np.all(heights[:, 0] == 10.0) and np.all(np.abs(heights[:, 1]) < 2.0)
 
 
 def test_bad_parameter_is_one_line_without_traceback(ros_env):

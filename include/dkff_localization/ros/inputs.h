@@ -36,6 +36,8 @@ struct InputContext {
   core::StateIndex idx;
   /// The current fused estimate (candidate search, polyline segment choice); nullptr before initialization.
   const core::Vector* state = nullptr;
+  /// Its covariance (camera lines wait for a precise enough heading); nullptr before initialization.
+  const core::Matrix* covariance = nullptr;
   MapSnapshotConstPtr map;
   const GeodeticConverter* geodetic = nullptr;
   /// Camera inputs: rectified intrinsics from the CameraInfo topic; empty until it arrives.

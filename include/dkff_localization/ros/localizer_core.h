@@ -119,6 +119,8 @@ class LocalizerCore {
   /// The yaw rate [rad/s] a measurement of an odometry or IMU input carries, if it uses one.
   static std::optional<double> yawRateOf(const InputParams& p, const core::Measurement& m);
   void initialize(const InitialState& s, const std::string& how);
+  /// GPS initialization, 3d: height and climb angle from the map's road surface (road_surface.h), if any.
+  void applyRoadSurface(InitialState& s) const;
   void warn(const InputSlot& slot, const std::string& problem, double now_s);
   void log(LogLevel level, const std::string& text) const;
 

@@ -51,6 +51,10 @@ struct InputParams {
   std::string camera_info_topic;          ///< camera inputs: required
   double max_range_m = 60.0;              ///< [m] map elements this close to the sensor are candidates
   std::vector<std::string> polyline_types;  ///< camera_lines: polyline types to match; empty = all
+  /// camera_lines: [rad] lines wait while the estimate's heading stddev is larger: a few degrees shift the
+  /// predicted lines by ~100 px, the detection is matched to the wrong segment of a curved polyline, and the
+  /// update converges to a wrong pose with a tight covariance. 0 = no wait (for a start at a known pose).
+  double max_yaw_stddev_rad = 0.0;
   double min_depth_m = 0.5;               ///< [m] camera: points closer in front of the camera are not used
   int max_candidates = 30;                ///< association candidates per detection (nearest first)
   // every input (issue 8, docs/LATENCY.md)
@@ -84,6 +88,12 @@ struct InitializationParams {
   double phi_stddev_rad = 0.1;            ///< [rad] steering angle
   double c0_stddev_per_m = 1e-3;          ///< [1/m]
   double c1_stddev_per_m2 = 1e-4;         ///< [1/m^2]
+  /// "gps" mode, 3d: height and climb angle from the map's ground-level polylines around the start (the
+  /// vehicle stands on the road; GPS altitude is ~1 m noisy) when a map is there (road_surface.h).
+  bool road_from_map = true;
+  double road_radius_m = 8.0;             ///< [m] horizontal search radius of those polylines
+  std::vector<std::string> road_polyline_types = {"line_thin", "line_thick", "stop_line", "curbstone",
+                                                  "road_border", "virtual"};
 };
 
 /// Where the HD map comes from.
