@@ -8,7 +8,7 @@ namespace dkff_localization {
 
 namespace {
 
-constexpr double kMinZStddevM = 0.1;       ///< markings are painted on the road, but the map is not exact
+constexpr double kMinZStddevM = 0.1;  ///< markings are painted on the road, but the map is not exact
 constexpr double kMinAlphaStddevRad = 0.01;
 const double kAlongCos = std::cos(25.0 * M_PI / 180.0);  ///< a segment "runs along the heading" within this
 

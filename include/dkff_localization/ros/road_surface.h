@@ -23,10 +23,10 @@ struct RoadSurface {
 
 struct RoadSurfaceQuery {
   core::Vector3 position_m = core::Vector3::Zero();  ///< x, y of base_link; z: the prior's height
-  double z_tolerance_m = 5.0;        ///< only polylines within this height of the prior (other levels)
-  double yaw_rad = 0.0;              ///< heading: the grade is taken along it
-  double radius_m = 8.0;             ///< horizontal search radius [m]
-  std::vector<std::string> types;    ///< ground-level polyline types; empty = all
+  double z_tolerance_m = 5.0;      ///< only polylines within this height of the prior (other levels)
+  double yaw_rad = 0.0;            ///< heading: the grade is taken along it
+  double radius_m = 8.0;           ///< horizontal search radius [m]
+  std::vector<std::string> types;  ///< ground-level polyline types; empty = all
 };
 
 /// The road under q.position_m: per polyline within the radius, the height of its horizontally closest point;
