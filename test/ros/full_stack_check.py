@@ -3,8 +3,8 @@
 ground_truth/odom and the estimates of three localizers on the same messages until the drive ends:
 odometry/filtered (every input, config/full_sensor_suite.yaml), lines/odometry/filtered (GPS, odometry, IMU,
 steering, lane lines) and no_lines/odometry/filtered (the same without the lane lines). Asserts their lateral
-and longitudinal RMSE, that no input of the full localizer is excluded by fault detection at the end, and that
-without the lane lines the lateral error is worse.
+and longitudinal RMSE, that no input of the full localizer is excluded by fault detection for more than 25 %
+of the drive, and that without the lane lines the lateral error is worse.
 
 Bounds, from the noise settings of config/simulator.yaml (camera fx = 1000 px, GPS 0.5 m per axis):
 - Lateral with lane lines: a lane line at depth d moves by fx * dy / d pixels when the camera moves sideways
@@ -46,6 +46,9 @@ FULL_LONGITUDINAL_MAX_M = 0.15
 LINES_LONGITUDINAL_MAX_M = 0.5
 NO_LINES_LATERAL_MAX_M = 0.5
 NO_LINES_FACTOR = 2.0          # no_lines lateral RMSE > this x lines lateral RMSE
+# A consistent input is excluded only briefly (a false association, exclusion_time 2 s); before the
+# consistency fixes road_height was excluded for most of the drive.
+MAX_EXCLUDED_FRACTION = 0.25   # seed 5 measured 0.091 (camera_landmarks), seed 3 0.0
 START_TIME_S = 1000.0      # config/simulator.yaml start_time_s: the drive's t = 0
 
 
@@ -83,9 +86,14 @@ class FullStackTest(unittest.TestCase):
         truth = Recorder("ground_truth/odom")
         recorders = {"full": Recorder("odometry/filtered"), "lines": Recorder("lines/odometry/filtered"),
                      "no_lines": Recorder("no_lines/odometry/filtered")}
-        status = {}
-        rospy.Subscriber("dkff_localization/local_filters", LocalFilterStatusArray,
-                         lambda m: status.update(last=m), queue_size=5)
+        excluded_samples = {}  # input name -> [samples excluded, samples]
+
+        def on_status(msg):
+            for f in msg.filters:
+                n = excluded_samples.setdefault(f.name, [0, 0])
+                n[0] += int(f.excluded)
+                n[1] += 1
+        rospy.Subscriber("dkff_localization/local_filters", LocalFilterStatusArray, on_status, queue_size=50)
         # The drive ends at START_TIME_S + duration_s of simulated time; wall-clock guard for a stalled stack.
         end_s = START_TIME_S + duration_s - 0.5
         wall_end = time.monotonic() + 120.0
@@ -108,9 +116,13 @@ class FullStackTest(unittest.TestCase):
             print(f"full_stack {name}: lateral RMSE {rmse_m[name][0]:.3f} m, longitudinal RMSE "
                   f"{rmse_m[name][1]:.3f} m ({len(errors.stamps_s)} estimates over "
                   f"{errors.stamps_s[-1] - errors.stamps_s[0]:.1f} s)")
-        self.assertIn("last", status, "no dkff_localization/local_filters status")
-        excluded = [f.name for f in status["last"].filters if f.excluded]
-        self.assertEqual(excluded, [], f"inputs excluded by fault detection at the end: {excluded}")
+        self.assertTrue(excluded_samples, "no dkff_localization/local_filters status")
+        fractions = {name: n[0] / n[1] for name, n in excluded_samples.items()}
+        print("full_stack full: fraction of the drive excluded by fault detection: "
+              + ", ".join(f"{name} {x:.3f}" for name, x in fractions.items()))
+        often = {name: x for name, x in fractions.items() if x > MAX_EXCLUDED_FRACTION}
+        self.assertEqual(often, {}, f"inputs excluded by fault detection for more than "
+                                    f"{MAX_EXCLUDED_FRACTION:.0%} of the drive: {often}")
         for name in ("full", "lines"):
             self.assertLess(rmse_m[name][0], LATERAL_MAX_M, f"{name}: lateral RMSE {rmse_m[name][0]:.3f} m")
         self.assertLess(rmse_m["full"][1], FULL_LONGITUDINAL_MAX_M,
