@@ -140,6 +140,10 @@ class LoadGenerator:
     def run(self):
         """Publishes on schedule (messages that fall due while the loop is late go out at once, as bursts)."""
         self.publish_static()
+        # Start once the node's subscriptions have connected: messages published before would count as drops.
+        deadline = time.monotonic() + 10.0
+        while any(p.get_num_connections() == 0 for p in self.pubs.values()) and time.monotonic() < deadline:
+            time.sleep(0.05)
         periods = {"imu": 1.0 / self.imu_hz, "camera": 1.0 / self.camera_hz, "gps": 0.1, "odometry": 0.02}
         k = {name: 0 for name in periods}
         t0_wall, t0_ros = time.monotonic(), rospy.Time.now()
