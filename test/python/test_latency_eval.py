@@ -3,7 +3,9 @@ stale GPS (0.15 s) and camera (0.05 s) through dkff_replay. Asserts: on a drive 
 both online offsets converge to within 0.02 s of the truth and the position RMSE comes back to within 10 %
 of the latency-free run, while without estimation it is measurably worse and fixed offsets restore it; on a
 straight constant-speed road the estimates keep their priors (no wandering, no collapsed covariance); the
-offsets saved at the end of a replay seed the next one. Needs the built workspace (dkff_replay)."""
+offsets saved at the end of a replay seed the next one; on the straight road with lane lines the GPS offset
+stays unobservable and the lines hold the lane (the lines' own offset is the known gap of docs/LATENCY.md,
+marked xfail). Needs the built workspace (dkff_replay)."""
 import os
 
 import numpy as np
@@ -15,6 +17,7 @@ from dkff_localization.evaluation import latency as lat
 
 TURNING_S = 100.0
 STRAIGHT_S = 60.0
+STRAIGHT_LINES_S = 40.0
 
 
 def _replay_or_skip():
@@ -35,6 +38,19 @@ def straight(tmp_path_factory):
     _replay_or_skip()
     result, speeds = lat.run_straight(STRAIGHT_S, 1, str(tmp_path_factory.mktemp("straight")), log=lambda *_: None)
     return result, speeds
+
+
+@pytest.fixture(scope="module")
+def straight_lines(tmp_path_factory):
+    _replay_or_skip()
+    return lat.run_straight_lines(STRAIGHT_LINES_S, 1, str(tmp_path_factory.mktemp("straight_lines")),
+                                  log=lambda *_: None)
+
+
+def _keeps_prior(o):
+    """The estimate stays inside its prior (0 +- 1 sigma) and its stddev does not collapse."""
+    return (bool(np.all(np.isfinite(o["offset_s"]))) and np.max(np.abs(o["offset_s"])) <= lat.PRIOR_STDDEV_S
+            and np.min(o["stddev_s"]) >= 0.5 * lat.PRIOR_STDDEV_S)
 
 
 def _rmse(turning, name):
@@ -65,9 +81,23 @@ def test_unobservable_straight_drive_keeps_the_priors(straight):
     assert speeds[1] - speeds[0] < 1e-6                 # really constant speed
     for name, o in result.offsets.items():
         assert np.all(np.isfinite(o["offset_s"]))
-        # The estimate stays inside its prior (0 +- 1 sigma) and its stddev does not collapse.
-        assert np.max(np.abs(o["offset_s"])) <= lat.PRIOR_STDDEV_S, (name, o["offset_s"])
-        assert np.min(o["stddev_s"]) >= 0.5 * lat.PRIOR_STDDEV_S, (name, o["stddev_s"])
+        assert _keeps_prior(o), (name, o["offset_s"], o["stddev_s"])
+
+
+def test_lane_lines_hold_the_lane_and_leave_the_gps_offset_unobservable(straight_lines):
+    for name, r in straight_lines.items():
+        assert r.score["lateral_rmse_m"] < 0.02, (name, r.score)
+    # Lines along the road say nothing about the along-track position: the GPS offset keeps its prior.
+    gps = straight_lines["gps_lines"].offsets["gps"]
+    assert _keeps_prior(gps), (gps["offset_s"], gps["stddev_s"])
+
+
+@pytest.mark.xfail(strict=True, reason="known gap (docs/LATENCY.md): the lane lines' offset regresses the "
+                   "residuals on the filter's own noise-driven rate states (+0.3 s, stddev 0.017 s)")
+def test_lane_line_offset_keeps_its_prior_on_a_straight_road(straight_lines):
+    for name, r in straight_lines.items():
+        o = r.offsets["camera_lane_lines"]
+        assert _keeps_prior(o), (name, o["offset_s"][-1], o["stddev_s"][-1])
 
 
 def test_offsets_saved_by_one_replay_seed_the_next(tmp_path):

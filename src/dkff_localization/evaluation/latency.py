@@ -8,7 +8,8 @@ height, GPS and camera points (the poles). Runs: no latency; latency, not estima
 estimated online (prior 0 +- PRIOR_STDDEV_S); latency with the true offsets as fixed time_offset.
 Unobservable drive: a straight, flat, constant-speed road (a map written for it) with stale GPS as the only
 position reference, its offset estimated: nothing tells a GPS latency from an along-track position error,
-so the estimate must keep its prior.
+so the estimate must keep its prior. The same road with lane lines (run_straight_lines) reproduces the known
+gap of docs/LATENCY.md: the lines' offset is estimated where nothing makes it observable.
 """
 import csv
 import os
@@ -209,6 +210,35 @@ def run_straight(duration_s, seed, work_dir, model="3d", skip_s=10.0, log=print)
     return RunResult(score(estimate, ex.truth_trajectory(scenario), skip_s), offsets), (min(speeds), max(speeds))
 
 
+STRAIGHT_LINES_RUNS = (("lines", False, 1.0), ("gps_lines", True, STRAIGHT_POSITION_STDDEV_M))  # name, GPS, start [m]
+
+
+def run_straight_lines(duration_s, seed, work_dir, model="3d", skip_s=10.0, log=print):
+    """The straight road with stale lane lines (and stale GPS in "gps_lines"), every offset estimated: a
+    line along the road is the same image line wherever the car is on it, so its offset is unobservable
+    (docs/LATENCY.md, known gaps). {run: RunResult}."""
+    os.makedirs(work_dir, exist_ok=True)
+    map_path = os.path.join(work_dir, "straight_road.osm")
+    write_straight_map(map_path)
+    sim = with_latency(deep_merge(STRAIGHT_SIM, {"duration": float(duration_s), "map": {"file": map_path},
+                                                 "sensors": {"camera": {"enabled": True,
+                                                                        "points": {"enabled": False},
+                                                                        "lines": {"enabled": True}}}}))
+    scenario, bag = simulate(sim, seed, work_dir, "straight_lines")
+    truth = ex.truth_trajectory(scenario)
+    results = {}
+    for name, with_gps, start_stddev_m in STRAIGHT_LINES_RUNS:
+        cfg = ex.localizer_config(model, [], ex.initial_pose(scenario),
+                                  {"initialization": {"position_stddev": start_stddev_m}})
+        cfg["inputs"] = [i for i in localizer_inputs(model, "camera_lines", estimate=True)
+                         if i["type"] != "road_height" and (with_gps or i["type"] != "gps")]
+        estimate, offsets = replay_with_status(bag, cfg, work_dir, "straight_" + name)
+        results[name] = RunResult(score(estimate, truth, skip_s), offsets)
+        log("straight %s: horizontal RMSE %.3f m" % (name, results[name].score["horizontal_rmse_m"]))
+    os.remove(bag)
+    return results
+
+
 def convergence_time_s(offsets, truth_s, tolerance_s=0.02):
     """[s] since the first status row after which the estimate stays within tolerance of truth_s; None if
     it never does."""
@@ -224,8 +254,9 @@ def convergence_time_s(offsets, truth_s, tolerance_s=0.02):
 TRUTH_BY_INPUT = {"gps": -GPS_LATENCY_S, "camera_landmarks": -CAMERA_LATENCY_S, "camera_lane_lines": -CAMERA_LATENCY_S}
 
 
-def summary_rows(turning, straight=None):
-    """Markdown tables of the results (docs/EVALUATION.md, latency section)."""
+def summary_rows(turning, straight=None, straight_lines=None):
+    """Markdown tables of the results (docs/EVALUATION.md, latency section); straight_lines: the runs of
+    run_straight_lines."""
     rows = ["| run | horizontal RMSE [m] | lateral [m] | longitudinal [m] | vs no latency |", "|---|---|---|---|---|"]
     base = turning["no_latency"].score["horizontal_rmse_m"] if "no_latency" in turning else None
     for name, r in turning.items():
@@ -235,7 +266,9 @@ def summary_rows(turning, straight=None):
                                                          s["longitudinal_rmse_m"], ratio))
     rows += ["", "| drive | input | true offset [s] | final estimate [s] | final stddev [s] | "
              "within 0.02 s after [s] | max abs estimate [s] |", "|---|---|---|---|---|---|---|"]
-    for drive, r in (("turning", turning.get("latency_estimated")), ("straight", straight)):
+    drives = [("turning", turning.get("latency_estimated")), ("straight", straight)]
+    drives += [("straight, " + n.replace("_", " + "), r) for n, r in (straight_lines or {}).items()]
+    for drive, r in drives:
         if r is None:
             continue
         for name, o in r.offsets.items():
