@@ -72,6 +72,9 @@ class Faults(unittest.TestCase):
     def test_2_tf_of_a_sensor_appearing_late(self):
         base_T_lidar = self.tf_buffer.lookup_transform("base_link", "lidar", rospy.Time(0), rospy.Duration(10.0))
         self.relay.set_rewrite("lidar/landmarks", lambda m: setattr(m.header, "frame_id", "lidar_late"))
+        # Messages relayed before the rewrite are still queued or wait out_of_order_window (0.5 s) before they
+        # are fused: let them land before the baseline is taken.
+        wait_sim(1.5)
         before = self.monitor.counters("lidar_landmarks")
         wait_sim(5.0)
         after = self.monitor.counters("lidar_landmarks")
