@@ -22,7 +22,10 @@ class Soak(unittest.TestCase):
                 last["t"], last["wall"] = t, time.monotonic()
             return t > 0.0 and time.monotonic() - last["wall"] > 5.0
         samples = recorder.run(clock_stopped, period_s=rospy.get_param("~period", 1.0))
-        summary = soak.analyze(samples)
+        # A quarter of a short run is about one loop of the route, so the first quarter after start-up (GPS
+        # initialization, lane lines waiting for the heading to converge) is cheaper per measurement than
+        # steady driving: skip a quarter, not the long run's 15 %.
+        summary = soak.analyze(samples, warmup_fraction=rospy.get_param("~warmup_fraction", 0.25))
         rospy.loginfo("soak summary: %s", summary)
         self.assertGreater(summary["simulated_s"], 0.8 * rospy.get_param("~duration"), summary)
         failures = soak.check(summary, max_growth_mb=rospy.get_param("~max_growth_mb", 15.0))
