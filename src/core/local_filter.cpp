@@ -47,12 +47,12 @@ typename LocalFilter<N>::Workspace& LocalFilter<N>::workspace(int dim) {
 
 template <int N>
 bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
-                                  const Vector& x) {
+                                  const Vector& x, const MatrixN& M) {
   whitened_ready_ = false;
   const int d = mm.dimension();
   if (d < 1 || m.z.size() != d || m.R.rows() != d || m.R.cols() != d) return false;
   Workspace& w = workspace(d);
-  if (!mm.evaluate(x, idx, w.h, w.H)) return false;
+  if (!mm.evaluateAtPrior(x, M, idx, w.h, w.H)) return false;
   if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
   mm.residualInto(m.z, w.h, w.r);
   if (w.r.size() != d) return false;
@@ -67,7 +67,7 @@ bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& 
 template <int N>
 bool LocalFilter<N>::score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
                            const MeasurementModel& mm, double& d2) {
-  if (!evaluateInto(m, mm, model.index(), prior.m_dynamic)) return false;
+  if (!evaluateInto(m, mm, model.index(), prior.m_dynamic, prior.M)) return false;
   if (whitened_ready_) return whitened_.mahalanobis(prior.M, d2);
   const Workspace& w = workspace(mm.dimension());
   return informationMahalanobis<N>(w.H, prior.M, m.R, w.r, d2);
@@ -75,9 +75,9 @@ bool LocalFilter<N>::score(const FeedbackPrior<N>& prior, const MotionModel& mod
 
 template <int N>
 bool LocalFilter<N>::accumulate(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
-                                const Vector& x_lin, const VectorN& dx_lin, bool reuse, MatrixN& Y,
-                                VectorN& y, double& r_Rinv_r) {
-  if (!reuse && !evaluateInto(m, mm, idx, x_lin)) return false;
+                                const Vector& x_lin, const MatrixN& M, const VectorN& dx_lin, bool reuse,
+                                MatrixN& Y, VectorN& y, double& r_Rinv_r) {
+  if (!reuse && !evaluateInto(m, mm, idx, x_lin, M)) return false;
   if (whitened_ready_) {
     whitened_.accumulate(dx_lin, Y, y, r_Rinv_r);
     return true;
@@ -140,7 +140,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
       }
       chosen = m->candidates[a.index].get();
     }
-    if (!accumulate(*m, *chosen, idx, prior.m_dynamic, dx_, reuse, Y_, y_, r_Rinv_r)) {
+    if (!accumulate(*m, *chosen, idx, prior.m_dynamic, prior.M, dx_, reuse, Y_, y_, r_Rinv_r)) {
       ++stats_.rejected_invalid;
       continue;
     }
@@ -184,7 +184,8 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
     double unused = 0.0;
     bool ok = true;
     for (const Accepted& a : accepted_) {
-      ok = ok && accumulate(*a.measurement, *a.model, idx, x_lin_, dx_lin, false, Y_next_, y_next_, unused);
+      ok = ok && accumulate(*a.measurement, *a.model, idx, x_lin_, prior.M, dx_lin, false, Y_next_, y_next_,
+                            unused);
     }
     if (!ok) break;  // h undefined at the iterate: keep the last good linearization
     symmetrizeFromUpper(Y_next_);
@@ -261,7 +262,7 @@ bool LocalFilter<N>::probe(const FeedbackPrior<N>& prior, const MotionModel& mod
       }
     }
     if (chosen != nullptr &&
-        accumulate(*m, *chosen, model.index(), prior.m_dynamic, dx_, false, Y, y, unused)) {
+        accumulate(*m, *chosen, model.index(), prior.m_dynamic, prior.M, dx_, false, Y, y, unused)) {
       ++count;
     }
   }

@@ -1,7 +1,9 @@
 #include "dkff_localization/core/time_offset.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace dkff_localization {
@@ -13,6 +15,19 @@ constexpr double kRateStepS = 1e-3;  ///< [s] finite-difference step of stateRat
 
 bool finitePositive(double v) { return std::isfinite(v) && v > 0.0; }
 
+/// g^T S^-1 g with S = G M G^T, the covariance of g = H f(x) under the prior (first order in x). +inf when M
+/// leaves g without uncertainty, 0 for a zero g.
+double rateSignificance(const Vector& g, const Matrix& G, const Eigen::Ref<const Matrix>& M) {
+  if (g.isZero(0.0)) return 0.0;
+  Matrix S = G * M * G.transpose();
+  const double scale = S.trace() / static_cast<double>(S.rows());
+  if (!(scale > 0.0) || !std::isfinite(scale)) return std::numeric_limits<double>::infinity();
+  S.diagonal().array() += 1e-12 * scale;  // S may be singular (g in a subspace): keep the factor defined
+  const Eigen::LLT<Matrix> llt(S);
+  if (llt.info() != Eigen::Success) return std::numeric_limits<double>::infinity();
+  return g.dot(llt.solve(g));
+}
+
 }  // namespace
 
 std::string TimeOffsetConfig::validate() const {
@@ -21,6 +36,9 @@ std::string TimeOffsetConfig::validate() const {
   if (!finitePositive(bound_s)) return "bound_s must be > 0";
   if (!std::isfinite(process_noise_s2_per_s) || process_noise_s2_per_s < 0.0) {
     return "process_noise_s2_per_s must be >= 0";
+  }
+  if (!(observability_probability >= 0.0 && observability_probability < 1.0)) {
+    return "observability_probability must be in [0, 1)";
   }
   return "";
 }
@@ -33,8 +51,14 @@ TimeOffsetMotionModel::TimeOffsetMotionModel(std::shared_ptr<const MotionModel> 
     const std::string error = offsets_[j].validate();
     if (!error.empty()) throw std::invalid_argument("time offset " + std::to_string(j) + ": " + error);
   }
+  for (const TimeOffsetConfig& c : offsets_) observability_.emplace_back(c.observability_probability);
   index_ = base_->index();
   index_.size = base_->size() + numOffsets();
+}
+
+double TimeOffsetMotionModel::observabilityThreshold(int j, int dof) const {
+  const ChiSquareGate& gate = observability_.at(j);
+  return gate.enabled() ? gate.threshold(dof) : 0.0;
 }
 
 void TimeOffsetMotionModel::predict(Vector& x, double dt_s, Matrix& F, Matrix& Q) const {
@@ -89,10 +113,14 @@ void TimeOffsetMotionModel::augment(const Vector& x, const Matrix& P, Vector& x_
   }
 }
 
-Vector stateRate(const MotionModel& model, const Vector& x) {
+Vector stateRate(const MotionModel& model, const Vector& x, Matrix* rate_jacobian) {
   Vector moved = x;
   Matrix F, Q;
   model.predict(moved, kRateStepS, F, Q);
+  if (rate_jacobian != nullptr) {
+    F.diagonal().array() -= 1.0;
+    *rate_jacobian = F / kRateStepS;
+  }
   return model.difference(moved, x) / kRateStepS;
 }
 
@@ -104,6 +132,17 @@ TimeShiftedModel::TimeShiftedModel(MeasurementModelPtr inner,
 }
 
 bool TimeShiftedModel::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const {
+  return evaluateShifted(x, nullptr, idx, h, H);
+}
+
+bool TimeShiftedModel::evaluateAtPrior(const Vector& x, const Eigen::Ref<const Matrix>& M,
+                                       const StateIndex& idx, Vector& h, Matrix& H) const {
+  if (M.rows() != idx.size || M.cols() != idx.size) return false;
+  return evaluateShifted(x, &M, idx, h, H);
+}
+
+bool TimeShiftedModel::evaluateShifted(const Vector& x, const Eigen::Ref<const Matrix>* M,
+                                       const StateIndex& idx, Vector& h, Matrix& H) const {
   const int n = model_->baseSize();
   if (x.size() != idx.size || idx.size != model_->index().size) return false;
   const Vector xb = x.head(n);
@@ -113,10 +152,18 @@ bool TimeShiftedModel::evaluate(const Vector& x, const StateIndex& idx, Vector& 
   H.leftCols(n) = Hb;
   if (offset_index_ < 0) return true;
   // First order in time: the measurement describes x(t + d), h(x(t + d)) ~= h(x) + H f(x) d.
-  const Vector g = Hb * stateRate(model_->base(), xb);
+  Matrix J_f;
+  const Vector g = Hb * stateRate(model_->base(), xb, M != nullptr ? &J_f : nullptr);
   const double d_s = x(offset_index_);
   if (!g.allFinite() || !std::isfinite(d_s)) return false;
   h += g * d_s;
+  if (M != nullptr) {
+    // A g within its own uncertainty is the estimate's rate noise, not motion: the measurement then leaves d
+    // alone (zero column), and h keeps the shift g d by the current d (its best prediction).
+    const int j = offset_index_ - n;
+    const double threshold = model_->observabilityThreshold(j, static_cast<int>(g.size()));
+    if (threshold > 0.0 && !(rateSignificance(g, Hb * J_f, M->topLeftCorner(n, n)) > threshold)) return true;
+  }
   H.col(offset_index_) = g;
   return true;
 }

@@ -24,6 +24,10 @@ void loadTimeOffsetParams(const ParamReader& r, InputParams& p) {
   c.prior_stddev_s = r.getPositive("time_offset_stddev", c.prior_stddev_s);
   c.bound_s = r.getPositive("time_offset_bound", c.bound_s);
   c.process_noise_s2_per_s = r.getNonNegative("time_offset_process_noise", c.process_noise_s2_per_s);
+  c.observability_probability = r.getDouble("time_offset_observability", c.observability_probability);
+  if (!(c.observability_probability >= 0.0 && c.observability_probability < 1.0)) {
+    r.fail("time_offset_observability", "must be a probability in [0, 1)");
+  }
   if (c.bound_s < c.prior_stddev_s) r.fail("time_offset_bound", "must be >= time_offset_stddev");
 }
 

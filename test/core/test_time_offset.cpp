@@ -173,6 +173,49 @@ TEST(TimeOffset, ShiftedModelIsFirstOrderInTime) {
   EXPECT_FALSE(shifted.evaluate(x, idx, h, H));
 }
 
+TEST(TimeOffset, OffsetColumnOnlyWhereTheRateIsSignificant) {
+  // A rate of change within the uncertainty the prior gives it is the estimate's rate noise: the measurement
+  // must not inform d then (zero column), but h keeps the shift by the current d.
+  auto base = skidModel();
+  TimeOffsetConfig cfg;  // observability_probability 0.95
+  auto aug = std::make_shared<TimeOffsetMotionModel>(base, std::vector<TimeOffsetConfig>{cfg});
+  const StateIndex& idx = base->index();
+  const int n = idx.size;
+  TimeShiftedModel shifted(std::make_shared<GpsPosition>(Vector3(0.0, 0.0, 0.0), false), aug,
+                           aug->offsetIndex(0));
+  Vector xa = Vector::Zero(n + 1);
+  xa(idx.vx) = 0.02, xa(n) = 0.1;  // creeping at 2 cm/s, d = 0.1 s
+  Matrix M = Matrix::Identity(n + 1, n + 1) * 0.01;
+  M(idx.vx, idx.vx) = M(idx.vy, idx.vy) = 1.0;  // velocity known to 1 m/s
+  Vector h;
+  Matrix H;
+  ASSERT_TRUE(shifted.evaluateAtPrior(xa, M, aug->index(), h, H));
+  EXPECT_EQ(H.col(n).norm(), 0.0);
+  EXPECT_NEAR(h(0), 0.02 * 0.1, 1e-6);  // the shift g d stays in h
+  // Without the prior's covariance (plain evaluate) the column is always there.
+  ASSERT_TRUE(shifted.evaluate(xa, aug->index(), h, H));
+  EXPECT_NEAR(H(0, n), 0.02, 1e-6);
+  // Driving at 10 m/s known to 0.1 m/s: significant, column = g = the velocity.
+  xa(idx.vx) = 10.0;
+  M(idx.vx, idx.vx) = M(idx.vy, idx.vy) = 0.01;
+  ASSERT_TRUE(shifted.evaluateAtPrior(xa, M, aug->index(), h, H));
+  EXPECT_NEAR(H(0, n), 10.0, 1e-4);
+  EXPECT_NEAR(H(1, n), 0.0, 1e-4);
+  // observability_probability 0: the column is used however insignificant.
+  cfg.observability_probability = 0.0;
+  auto always = std::make_shared<TimeOffsetMotionModel>(base, std::vector<TimeOffsetConfig>{cfg});
+  TimeShiftedModel unconditional(std::make_shared<GpsPosition>(Vector3(0.0, 0.0, 0.0), false), always,
+                                 always->offsetIndex(0));
+  xa(idx.vx) = 0.02;
+  M(idx.vx, idx.vx) = M(idx.vy, idx.vy) = 1.0;
+  ASSERT_TRUE(unconditional.evaluateAtPrior(xa, M, always->index(), h, H));
+  EXPECT_NEAR(H(0, n), 0.02, 1e-6);
+  // A prior of the wrong size is refused.
+  EXPECT_FALSE(shifted.evaluateAtPrior(xa, Matrix::Identity(n, n), aug->index(), h, H));
+  cfg.observability_probability = 1.0;
+  EXPECT_FALSE(cfg.validate().empty());
+}
+
 TEST(TimeOffset, NormalizeClampsToBoundAndRepairsNonFinite) {
   TimeOffsetConfig c;
   c.prior_s = -0.1;

@@ -4,8 +4,8 @@ both online offsets converge to within 0.02 s of the truth and the position RMSE
 of the latency-free run, while without estimation it is measurably worse and fixed offsets restore it; on a
 straight constant-speed road the estimates keep their priors (no wandering, no collapsed covariance); the
 offsets saved at the end of a replay seed the next one; on the straight road with lane lines the GPS offset
-stays unobservable and the lines hold the lane (the lines' own offset is the known gap of docs/LATENCY.md,
-marked xfail). Needs the built workspace (dkff_replay)."""
+and the lines' own offset stay unobservable and the lines hold the lane, while on the turning drive the lines'
+offset converges. Needs the built workspace (dkff_replay)."""
 import os
 
 import numpy as np
@@ -45,6 +45,14 @@ def straight_lines(tmp_path_factory):
     _replay_or_skip()
     return lat.run_straight_lines(STRAIGHT_LINES_S, 1, str(tmp_path_factory.mktemp("straight_lines")),
                                   log=lambda *_: None)
+
+
+@pytest.fixture(scope="module")
+def turning_lines(tmp_path_factory):
+    _replay_or_skip()
+    return lat.run_turning(TURNING_S, 1, str(tmp_path_factory.mktemp("turning_lines")), log=lambda *_: None,
+                           runs=[lat.LatencyRun("latency_estimated", True, estimate=True)],
+                           camera_kind="camera_lines")
 
 
 def _keeps_prior(o):
@@ -92,12 +100,19 @@ def test_lane_lines_hold_the_lane_and_leave_the_gps_offset_unobservable(straight
     assert _keeps_prior(gps), (gps["offset_s"], gps["stddev_s"])
 
 
-@pytest.mark.xfail(strict=True, reason="known gap (docs/LATENCY.md): the lane lines' offset regresses the "
-                   "residuals on the filter's own noise-driven rate states (+0.3 s, stddev 0.017 s)")
 def test_lane_line_offset_keeps_its_prior_on_a_straight_road(straight_lines):
+    # A line along the road is the same image line wherever the car is on it: H f(x) is only the estimate's
+    # rate noise, which must not be read as motion (docs/LATENCY.md, "Observability"; it went to +0.3 s).
     for name, r in straight_lines.items():
         o = r.offsets["camera_lane_lines"]
         assert _keeps_prior(o), (name, o["offset_s"][-1], o["stddev_s"][-1])
+
+
+def test_lane_line_offset_converges_on_the_turning_drive(turning_lines):
+    # ... while where the lines do move in the image (curves, lines across the road) their offset is learnt.
+    o = turning_lines["latency_estimated"].offsets["camera_lane_lines"]
+    assert abs(o["offset_s"][-1] + lat.CAMERA_LATENCY_S) < 0.02, o["offset_s"][-1]
+    assert o["stddev_s"][-1] < 0.02
 
 
 def test_offsets_saved_by_one_replay_seed_the_next(tmp_path):

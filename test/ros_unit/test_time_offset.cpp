@@ -156,6 +156,12 @@ TEST_F(TimeOffsetCoreTest, BadOffsetParametersAreRefused) {
   tree_["inputs"][0]["time_offset_bound"] = 0.5;
   tree_["inputs"][0]["time_offset_process_noise"] = -1.0;
   EXPECT_THROW(loadLocalizerParams(tree_, nullptr), ParameterError);
+  tree_["inputs"][0]["time_offset_process_noise"] = 1e-5;
+  tree_["inputs"][0]["time_offset_observability"] = 1.0;  // a probability in [0, 1)
+  EXPECT_THROW(loadLocalizerParams(tree_, nullptr), ParameterError);
+  tree_["inputs"][0]["time_offset_observability"] = 0.0;  // 0: the offset column is always used
+  const LocalizerParams p = loadLocalizerParams(tree_, nullptr);
+  EXPECT_DOUBLE_EQ(p.inputs[0].time_offset_estimation.observability_probability, 0.0);
 }
 
 TEST_F(TimeOffsetCoreTest, SeedsReplaceTheTimeOffsetOfTheirInput) {

@@ -96,9 +96,11 @@ class LocalFilter {
     const MeasurementModel* model;
   };
   Workspace& workspace(int dim);
-  /// Evaluates mm at x into the workspace of its dimension (h, H, r) and prepares whitened_ from it (or, for
-  /// sizes it does not take, clears whitened_ready_). False if not evaluable.
-  bool evaluateInto(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx, const Vector& x);
+  /// Evaluates mm at x (linearizing at the prior of covariance M) into the workspace of its dimension (h, H,
+  /// r) and prepares whitened_ from it (or, for sizes it does not take, clears whitened_ready_). False if not
+  /// evaluable.
+  bool evaluateInto(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx, const Vector& x,
+                    const MatrixN& M);
   /// Evaluates the model at the prior mean; d2 = r^T S^-1 r with S = H M H^T + R. False if not evaluable
   /// (h undefined, sizes, non-finite values, S or R not positive definite).
   bool score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
@@ -107,8 +109,8 @@ class LocalFilter {
   /// at x_lin (or, with reuse, taken from the workspace filled by score() at the prior). False if not
   /// evaluable.
   bool accumulate(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
-                  const Vector& x_lin, const VectorN& dx_lin, bool reuse, MatrixN& Y, VectorN& y,
-                  double& r_Rinv_r);
+                  const Vector& x_lin, const MatrixN& M, const VectorN& dx_lin, bool reuse, MatrixN& Y,
+                  VectorN& y, double& r_Rinv_r);
 
   /// y^T P_i y and (with want_dx) dx = P_i y of the local posterior P_i^-1 = M^-1 + Y. With consistency
   /// non-null it may also compute the local-vs-master statistic from the same factor (have_consistency

@@ -21,6 +21,15 @@ class MeasurementModel {
   /// Returns false where h is undefined at x (e.g. a landmark behind the camera); h and H are then unspecified.
   virtual bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const = 0;
 
+  /// evaluate() for a local filter that linearizes at a prior of covariance M (idx.size square: the feedback
+  /// prior of eq 19/20). Only a model whose Jacobian depends on how well x is known overrides it (the offset
+  /// column of TimeShiftedModel, time_offset.h); the default ignores M.
+  virtual bool evaluateAtPrior(const Vector& x, const Eigen::Ref<const Matrix>& M, const StateIndex& idx,
+                               Vector& h, Matrix& H) const {
+    (void)M;
+    return evaluate(x, idx, h, H);
+  }
+
   /// Innovation r = z - h in this measurement's convention (angle wrap, line sign ambiguity), written into r
   /// (resized; no allocation once r has the size: the local filters call it per measurement and epoch).
   virtual void residualInto(const Vector& z, const Vector& h, Vector& r) const { r = z - h; }

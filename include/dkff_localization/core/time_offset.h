@@ -12,12 +12,17 @@
 // the centralized KF's. Unlike a decoupled side estimator, the augmented covariance keeps the correlation
 // between d and the position: on a straight constant-speed drive, where an along-track position error and a
 // GPS offset cannot be told apart, the offset variance stays at its prior instead of collapsing.
+// The offset column H f(x) is computed at the estimate, whose rates of change are never exactly those of the
+// vehicle: where the column is not significant against the uncertainty that the prior gives it (a lane line
+// seen from a car driving straight along it), it would only regress the residuals on the filter's own rate
+// noise, so the measurement then leaves the offset alone (docs/LATENCY.md, "Observability").
 #pragma once
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "dkff_localization/core/gating.h"
 #include "dkff_localization/core/measurement_model.h"
 #include "dkff_localization/core/motion_model.h"
 
@@ -30,6 +35,9 @@ struct TimeOffsetConfig {
   double prior_stddev_s = 0.1;           ///< [s] initial standard deviation of d
   double bound_s = 0.5;                  ///< [s] |d - prior_s| is clamped to this
   double process_noise_s2_per_s = 1e-6;  ///< [s^2/s] random-walk spectral density of d (slow drift)
+  /// A measurement informs d only where its rate of change g = H f(x) is significant at this chi-square
+  /// probability against its uncertainty under the prior, g^T (G M G^T)^-1 g with G = dg/dx; 0: always.
+  double observability_probability = 0.95;
 
   /// Empty when usable, else a message naming the first bad field.
   std::string validate() const;
@@ -56,6 +64,8 @@ class TimeOffsetMotionModel : public MotionModel {
   /// State index of offset j.
   int offsetIndex(int j) const { return base_->size() + j; }
   const TimeOffsetConfig& offset(int j) const { return offsets_.at(j); }
+  /// The significance threshold of offset j's column for a dof-dimensional measurement (0: always used).
+  double observabilityThreshold(int j, int dof) const;
 
   /// Extends a vehicle state and covariance (base size) with the offsets' priors (uncorrelated). Inputs
   /// already of the augmented size are returned unchanged.
@@ -64,12 +74,13 @@ class TimeOffsetMotionModel : public MotionModel {
  private:
   std::shared_ptr<const MotionModel> base_;
   std::vector<TimeOffsetConfig> offsets_;
+  std::vector<ChiSquareGate> observability_;  ///< per offset: the quantiles of observability_probability
   StateIndex index_;  ///< the base layout with size = base size + offsets
 };
 
 /// Rate of change f(x) = dx/dt of the vehicle state under the model (finite difference of predict over a
-/// short step, angle components through difference()).
-Vector stateRate(const MotionModel& model, const Vector& x);
+/// short step, angle components through difference()); with rate_jacobian, also df/dx = (F - I) / step.
+Vector stateRate(const MotionModel& model, const Vector& x, Matrix* rate_jacobian = nullptr);
 
 /// A measurement model of the augmented state. With offset_index >= 0 it is the time-shifted model above;
 /// with offset_index < 0 it only pads the inner model's Jacobian with zero offset columns.
@@ -81,7 +92,11 @@ class TimeShiftedModel : public MeasurementModel {
 
   int dimension() const override { return inner_->dimension(); }
   const char* name() const override { return inner_->name(); }
+  /// Without the prior's covariance the offset column is always used.
   bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const override;
+  /// With it, the column (and the shift g d of h) only where g is significant (TimeOffsetConfig).
+  bool evaluateAtPrior(const Vector& x, const Eigen::Ref<const Matrix>& M, const StateIndex& idx, Vector& h,
+                       Matrix& H) const override;
   void residualInto(const Vector& z, const Vector& h, Vector& r) const override {
     inner_->residualInto(z, h, r);
   }
@@ -89,6 +104,9 @@ class TimeShiftedModel : public MeasurementModel {
   const MeasurementModel& inner() const { return *inner_; }
 
  private:
+  bool evaluateShifted(const Vector& x, const Eigen::Ref<const Matrix>* M, const StateIndex& idx, Vector& h,
+                       Matrix& H) const;
+
   MeasurementModelPtr inner_;
   std::shared_ptr<const TimeOffsetMotionModel> model_;
   int offset_index_;

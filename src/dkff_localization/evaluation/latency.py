@@ -168,10 +168,14 @@ def simulate(sim, seed, work_dir, name):
     return scenario, bag
 
 
-def run_turning(duration_s, seed, work_dir, model="3d", skip_s=15.0, runs=TURNING_RUNS, log=print):
-    """The four turning-drive runs on two bags (without / with stale GPS and camera). {run: RunResult}."""
+def run_turning(duration_s, seed, work_dir, model="3d", skip_s=15.0, runs=TURNING_RUNS, log=print,
+                camera_kind="camera_points"):
+    """The four turning-drive runs on two bags (without / with stale GPS and camera). camera_kind: the camera
+    input, camera_points (the landmarks) or camera_lines (the lane lines instead). {run: RunResult}."""
     os.makedirs(work_dir, exist_ok=True)
     sim = deep_merge(TURNING_SIM, {"duration": float(duration_s)})
+    if camera_kind == "camera_lines":
+        sim = deep_merge(sim, {"sensors": {"camera": {"points": {"enabled": False}, "lines": {"enabled": True}}}})
     bags, results = {}, {}
     for latency in sorted({r.latency for r in runs}):
         scenario, bag = simulate(with_latency(sim) if latency else sim, seed, work_dir,
@@ -181,7 +185,7 @@ def run_turning(duration_s, seed, work_dir, model="3d", skip_s=15.0, runs=TURNIN
     truth = ex.truth_trajectory(scenario)
     for run in runs:
         cfg = ex.localizer_config(model, [], ex.initial_pose(scenario))
-        cfg["inputs"] = localizer_inputs(model, "camera_points", run.estimate, run.fixed, run.process_noise)
+        cfg["inputs"] = localizer_inputs(model, camera_kind, run.estimate, run.fixed, run.process_noise)
         estimate, offsets = replay_with_status(bags[run.latency], cfg, work_dir, "turning_" + run.name)
         results[run.name] = RunResult(score(estimate, truth, skip_s), offsets if run.estimate else {})
         log("%s: horizontal RMSE %.3f m" % (run.name, results[run.name].score["horizontal_rmse_m"]))
