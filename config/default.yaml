@@ -95,7 +95,9 @@ map:
 #   0.15 s older than their stamp are -0.15; in [-10, 10]], estimate_time_offset [false: estimate a correction d
 #   online with the vehicle state], time_offset_stddev [s, 0.1: prior stddev of d, its mean is 0],
 #   time_offset_bound [s, 0.5: |d| is clamped to it, >= time_offset_stddev], time_offset_process_noise
-#   [s^2/s, 1e-6: random-walk density of d]. Keep out_of_order_window > the largest latency + transport delay.
+#   [s^2/s, 1e-6: random-walk density of d], time_offset_observability [0.95: a measurement informs d only where
+#   its rate of change is significant at this chi-square probability; 0 = always, in [0, 1)].
+#   Keep out_of_order_window > the largest latency + transport delay.
 # Per type (defaults in brackets):
 #   gps:      use_altitude [true in 3d, must be false in 2d], position_variance [m^2, 25.0: when the fix's
 #             covariance_type is UNKNOWN]
