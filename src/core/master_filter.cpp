@@ -29,6 +29,22 @@ bool makeSymmetricPositiveDefinite(MatrixType& A, double min_eigenvalue) {
 
 namespace {
 
+// makeSymmetricPositiveDefinite that also keeps the Cholesky factor L of the result when the common path (A
+// already positive definite) finds it; have_factor false after a repair.
+template <typename MatrixType>
+bool repairKeepingFactor(MatrixType& A, MatrixType& L, bool& have_factor) {
+  have_factor = false;
+  if (!A.allFinite()) return false;
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j + 1; i < n; ++i) A(i, j) = A(j, i) = 0.5 * (A(i, j) + A(j, i));
+  }
+  L = A;
+  constexpr int kFixed = MatrixType::RowsAtCompileTime;
+  if (small::choleskyInPlace<kFixed>(L.data(), static_cast<int>(n))) return have_factor = true;
+  return makeSymmetricPositiveDefinite(A);
+}
+
 // A^-1 of a symmetric positive definite A (column-major storage); false unless positive definite. L and
 // work: scratch of A's size.
 template <typename MatrixType>
@@ -61,6 +77,7 @@ bool MasterFilter<N>::set(double t_s, const Vector& x, const Matrix& P) {
   t_s_ = t_s;
   m_ = x;
   M_ = M;
+  factor_valid_ = false;
   return true;
 }
 
@@ -75,23 +92,24 @@ void MasterFilter<N>::predictTo(double t_s, const MotionModel& model) {
       Q_dyn_.cols() != n_ || !x_dyn_.allFinite() || !F_dyn_.allFinite() || !Q_dyn_.allFinite()) {
     return;  // a model that cannot predict this state: keep the estimate (time advances)
   }
-  // M <- F M F^T + Q over F's non-zero entries: F is the identity plus a few couplings (13 x 13 dense
-  // products cost three times as much).
-  MatrixN FM = MatrixN::Zero(n_, n_);  // FM(i, :) = sum_k F(i, k) M(k, :)
-  MatrixN M = Q_dyn_;
+  // M <- F M F^T + Q over F's non-zero entries: F is the identity plus a few couplings. With G = M F^T,
+  // G(:, i) = sum_k F(i, k) M(:, k), and F M F^T = G^T F^T, whose column i is sum_k F(i, k) G(k, :)^T; both
+  // loops run over contiguous columns (G transposed once in between).
+  nonzero_.clear();
+  const double* Fd = F_dyn_.data();
   for (int k = 0; k < n_; ++k) {
     for (int i = 0; i < n_; ++i) {
-      const double f = F_dyn_(i, k);
-      if (f != 0.0) FM.row(i) += f * M_.row(k);
+      const double f = Fd[k * n_ + i];
+      if (f != 0.0) nonzero_.push_back(Coupling{i, k, f});
     }
   }
-  for (int k = 0; k < n_; ++k) {  // M(:, j) += sum_k FM(:, k) F(j, k)
-    for (int j = 0; j < n_; ++j) {
-      const double f = F_dyn_(j, k);
-      if (f != 0.0) M.col(j) += f * FM.col(k);
-    }
-  }
-  if (!makeSymmetricPositiveDefinite(M)) return;
+  MatrixN G = MatrixN::Zero(n_, n_);
+  for (const Coupling& c : nonzero_) G.col(c.i) += c.f * M_.col(c.k);
+  const MatrixN Gt = G.transpose();
+  MatrixN M = Q_dyn_;
+  for (const Coupling& c : nonzero_) M.col(c.i) += c.f * Gt.col(c.k);
+  // The factor of the predicted M is kept for feedback()'s M^-1.
+  if (!repairKeepingFactor(M, factor_, factor_valid_)) return;
   m_ = x_dyn_;
   M_ = M;
 }
@@ -101,6 +119,7 @@ bool MasterFilter<N>::inflate(const MatrixN& dM) {
   MatrixN M = M_ + dM;
   if (!makeSymmetricPositiveDefinite(M)) return false;
   M_ = M;
+  factor_valid_ = false;
   return true;
 }
 
@@ -110,8 +129,14 @@ bool MasterFilter<N>::feedback(FeedbackPrior<N>& prior) const {
   prior.m = m_;
   prior.M = M_;
   prior.m_dynamic = m_;
-  MatrixN L, work;
-  if (!inverseSpd(M_, prior.M_inv, L, work)) return false;  // symmetric by construction
+  if (factor_valid_) {  // M's factor from the prediction
+    MatrixN work(n_, n_);
+    prior.M_inv.resize(n_, n_);
+    small::inverseFromCholesky<N>(factor_.data(), n_, prior.M_inv.data(), work.data());
+  } else {
+    MatrixN L, work;
+    if (!inverseSpd(M_, prior.M_inv, L, work)) return false;  // symmetric by construction
+  }
   return prior.M_inv.allFinite();
 }
 
@@ -153,6 +178,7 @@ bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContributio
   if (!x_dyn_.allFinite()) return false;
   m_ = x_dyn_;
   M_ = P;
+  factor_valid_ = false;
   return true;
 }
 

@@ -201,31 +201,33 @@ void vehicleSubstep(const MotionParams& params, double h, Vector13& x, Matrix13*
     // (h / 2) (F G0 Qc G0^T F^T + G1 Qc G1^T): second order in h, positive semidefinite by construction, and
     // every coupling (position from velocity, heading from yaw rate, rates tied to speed and steering) comes
     // from F itself. G0 / G1: the noise inputs at the start / end of the step.
+    // As U U^T + the end-point terms: U's columns are sqrt(h psd / 2) F g0 (at most 7 inputs), one 13 x 7
+    // product instead of an outer product per input; the end-point noise G1 enters the velocity block and
+    // single diagonal entries only.
     Matrix13& Qs = *Q;
+    Eigen::Matrix<double, 13, 7> U = Eigen::Matrix<double, 13, 7>::Zero();  // unused inputs stay 0
+    int inputs = 0;
     Qs.setZero();
-    const auto add = [&](double psd, const Vector13& g0, const Vector13& g1) {
-      if (psd <= 0.0) return;
-      const Vector13 Fg0 = F->lazyProduct(g0);
-      Qs.noalias() += (0.5 * h * psd) * (Fg0 * Fg0.transpose());
-      Qs.noalias() += (0.5 * h * psd) * (g1 * g1.transpose());
-    };
-    Vector13 g0, g1;
     // White body acceleration: forward (accel_psd), lateral and vertical (side slip).
     for (int axis = 0; axis < 3; ++axis) {
-      g0.setZero(), g1.setZero();
-      g0.segment<3>(kVx) = R0.col(axis);
-      g1.segment<3>(kVx) = R1.col(axis);
-      add(axis == 0 ? params.accel_psd_m2_s3 : params.side_slip_psd_m2_s3, g0, g1);
+      const double psd = axis == 0 ? params.accel_psd_m2_s3 : params.side_slip_psd_m2_s3;
+      if (psd <= 0.0) continue;
+      const double c = 0.5 * h * psd;
+      U.col(inputs++) = std::sqrt(c) * (F->middleCols<3>(kVx) * R0.col(axis));
+      Qs.block<3, 3>(kVx, kVx).noalias() += c * (R1.col(axis) * R1.col(axis).transpose());
     }
     const auto unit = [&](int i, double psd) {
-      const Vector13 e = Vector13::Unit(i);
-      add(psd, e, e);
+      if (psd <= 0.0) return;
+      const double c = 0.5 * h * psd;
+      U.col(inputs++) = std::sqrt(c) * F->col(i);
+      Qs(i, i) += c;
     };
     // Yaw: skid, white yaw acceleration; car, white input of the slip deviation from the bicycle rate.
     unit(kYawRate, car ? params.yaw_slip_psd_rad2_s3 : params.yaw_accel_psd_rad2_s3);
     unit(kPhi, params.steering_rate_psd_rad2_s);       // phi random walk
     unit(kAlphaRate, params.pitch_accel_psd_rad2_s3);  // pitch-rate deviation from c0 v
     unit(kC1, params.c1_psd_1_m4_s);                   // dc1/dt = noise (eq 3)
+    Qs.noalias() += U.lazyProduct(U.transpose());
   }
 
   x.segment<3>(kX) += dp;

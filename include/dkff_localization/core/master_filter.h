@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Cholesky>
+#include <vector>
 
 #include "dkff_localization/core/local_filter.h"
 #include "dkff_localization/core/motion_model.h"
@@ -46,6 +47,13 @@ class MasterFilter {
   MatrixN M_;
   Vector x_dyn_;
   Matrix F_dyn_, Q_dyn_;
+  struct Coupling {  // a non-zero F(i, k) = f of the last prediction
+    int i, k;
+    double f;
+  };
+  std::vector<Coupling> nonzero_;
+  MatrixN factor_;             // Cholesky factor of M_ (lower triangle) when factor_valid_
+  bool factor_valid_ = false;  // set by predictTo(), cleared by every other change of M_
 };
 
 /// Symmetrizes A and, if its Cholesky factorization fails or it has non-positive eigenvalues, clamps its
