@@ -52,13 +52,17 @@ bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& 
   const int d = mm.dimension();
   if (d < 1 || m.z.size() != d || m.R.rows() != d || m.R.cols() != d) return false;
   Workspace& w = workspace(d);
-  if (!mm.evaluateAtPrior(x, M, idx, w.h, w.H)) return false;
+  if (!mm.evaluateAtPrior(x, M, idx, w.h, w.H, w.R_model)) return false;
   if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
+  if (w.R_model.size() != 0) {
+    if (w.R_model.rows() != d || w.R_model.cols() != d) return false;
+    w.R_total = m.R + w.R_model;
+  }
   mm.residualInto(m.z, w.h, w.r);
   if (w.r.size() != d) return false;
   if (WhitenedMeasurement<N>::supports(d, state_size_)) {
     // prepare() rejects non-finite H or r and an R that is not positive definite.
-    whitened_ready_ = whitened_.prepare(w.H, m.R, w.r);
+    whitened_ready_ = whitened_.prepare(w.H, noise(m, w), w.r);
     return whitened_ready_;
   }
   return w.H.allFinite() && w.r.allFinite();
@@ -70,7 +74,7 @@ bool LocalFilter<N>::score(const FeedbackPrior<N>& prior, const MotionModel& mod
   if (!evaluateInto(m, mm, model.index(), prior.m_dynamic, prior.M)) return false;
   if (whitened_ready_) return whitened_.mahalanobis(prior.M, d2);
   const Workspace& w = workspace(mm.dimension());
-  return informationMahalanobis<N>(w.H, prior.M, m.R, w.r, d2);
+  return informationMahalanobis<N>(w.H, prior.M, noise(m, w), w.r, d2);
 }
 
 template <int N>
@@ -83,7 +87,7 @@ bool LocalFilter<N>::accumulate(const Measurement& m, const MeasurementModel& mm
     return true;
   }
   const Workspace& w = workspace(mm.dimension());
-  return informationAccumulate<N>(w.H, m.R, w.r, dx_lin, Y, y, r_Rinv_r);
+  return informationAccumulate<N>(w.H, noise(m, w), w.r, dx_lin, Y, y, r_Rinv_r);
 }
 
 template <int N>

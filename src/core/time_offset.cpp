@@ -132,17 +132,18 @@ TimeShiftedModel::TimeShiftedModel(MeasurementModelPtr inner,
 }
 
 bool TimeShiftedModel::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const {
-  return evaluateShifted(x, nullptr, idx, h, H);
+  return evaluateShifted(x, nullptr, idx, h, H, nullptr);
 }
 
 bool TimeShiftedModel::evaluateAtPrior(const Vector& x, const Eigen::Ref<const Matrix>& M,
-                                       const StateIndex& idx, Vector& h, Matrix& H) const {
+                                       const StateIndex& idx, Vector& h, Matrix& H, Matrix& R_model) const {
+  R_model.resize(0, 0);
   if (M.rows() != idx.size || M.cols() != idx.size) return false;
-  return evaluateShifted(x, &M, idx, h, H);
+  return evaluateShifted(x, &M, idx, h, H, &R_model);
 }
 
 bool TimeShiftedModel::evaluateShifted(const Vector& x, const Eigen::Ref<const Matrix>* M,
-                                       const StateIndex& idx, Vector& h, Matrix& H) const {
+                                       const StateIndex& idx, Vector& h, Matrix& H, Matrix* R_model) const {
   const int n = model_->baseSize();
   if (x.size() != idx.size || idx.size != model_->index().size) return false;
   const Vector xb = x.head(n);
@@ -159,10 +160,15 @@ bool TimeShiftedModel::evaluateShifted(const Vector& x, const Eigen::Ref<const M
   h += g * d_s;
   if (M != nullptr) {
     // A g within its own uncertainty is the estimate's rate noise, not motion: the measurement then leaves d
-    // alone (zero column), and h keeps the shift g d by the current d (its best prediction).
+    // alone (zero column), h keeps the shift g d by the current d (its best prediction), and the variance of
+    // d enters as model error (a consider update) so that the vehicle states are not updated as if d were known.
     const int j = offset_index_ - n;
     const double threshold = model_->observabilityThreshold(j, static_cast<int>(g.size()));
-    if (threshold > 0.0 && !(rateSignificance(g, Hb * J_f, M->topLeftCorner(n, n)) > threshold)) return true;
+    if (threshold > 0.0 && !(rateSignificance(g, Hb * J_f, M->topLeftCorner(n, n)) > threshold)) {
+      const double var_d = (*M)(offset_index_, offset_index_);
+      if (R_model != nullptr && std::isfinite(var_d) && var_d > 0.0) *R_model = var_d * g * g.transpose();
+      return true;
+    }
   }
   H.col(offset_index_) = g;
   return true;

@@ -175,7 +175,8 @@ TEST(TimeOffset, ShiftedModelIsFirstOrderInTime) {
 
 TEST(TimeOffset, OffsetColumnOnlyWhereTheRateIsSignificant) {
   // A rate of change within the uncertainty the prior gives it is the estimate's rate noise: the measurement
-  // must not inform d then (zero column), but h keeps the shift by the current d.
+  // must not inform d then (zero column), but h keeps the shift by the current d and its variance counts as
+  // model error.
   auto base = skidModel();
   TimeOffsetConfig cfg;  // observability_probability 0.95
   auto aug = std::make_shared<TimeOffsetMotionModel>(base, std::vector<TimeOffsetConfig>{cfg});
@@ -188,18 +189,22 @@ TEST(TimeOffset, OffsetColumnOnlyWhereTheRateIsSignificant) {
   Matrix M = Matrix::Identity(n + 1, n + 1) * 0.01;
   M(idx.vx, idx.vx) = M(idx.vy, idx.vy) = 1.0;  // velocity known to 1 m/s
   Vector h;
-  Matrix H;
-  ASSERT_TRUE(shifted.evaluateAtPrior(xa, M, aug->index(), h, H));
+  Matrix H, R_model;
+  ASSERT_TRUE(shifted.evaluateAtPrior(xa, M, aug->index(), h, H, R_model));
   EXPECT_EQ(H.col(n).norm(), 0.0);
   EXPECT_NEAR(h(0), 0.02 * 0.1, 1e-6);  // the shift g d stays in h
+  ASSERT_EQ(R_model.rows(), 2);         // var(d) g g^T with var(d) = M(d, d) = 0.01, g = (0.02, 0)
+  EXPECT_NEAR(R_model(0, 0), 0.01 * 0.02 * 0.02, 1e-9);
+  EXPECT_NEAR(R_model.norm(), R_model(0, 0), 1e-9);
   // Without the prior's covariance (plain evaluate) the column is always there.
   ASSERT_TRUE(shifted.evaluate(xa, aug->index(), h, H));
   EXPECT_NEAR(H(0, n), 0.02, 1e-6);
   // Driving at 10 m/s known to 0.1 m/s: significant, column = g = the velocity.
   xa(idx.vx) = 10.0;
   M(idx.vx, idx.vx) = M(idx.vy, idx.vy) = 0.01;
-  ASSERT_TRUE(shifted.evaluateAtPrior(xa, M, aug->index(), h, H));
+  ASSERT_TRUE(shifted.evaluateAtPrior(xa, M, aug->index(), h, H, R_model));
   EXPECT_NEAR(H(0, n), 10.0, 1e-4);
+  EXPECT_EQ(R_model.size(), 0);  // estimated, so no model error
   EXPECT_NEAR(H(1, n), 0.0, 1e-4);
   // observability_probability 0: the column is used however insignificant.
   cfg.observability_probability = 0.0;
@@ -208,10 +213,10 @@ TEST(TimeOffset, OffsetColumnOnlyWhereTheRateIsSignificant) {
                                  always->offsetIndex(0));
   xa(idx.vx) = 0.02;
   M(idx.vx, idx.vx) = M(idx.vy, idx.vy) = 1.0;
-  ASSERT_TRUE(unconditional.evaluateAtPrior(xa, M, always->index(), h, H));
+  ASSERT_TRUE(unconditional.evaluateAtPrior(xa, M, always->index(), h, H, R_model));
   EXPECT_NEAR(H(0, n), 0.02, 1e-6);
   // A prior of the wrong size is refused.
-  EXPECT_FALSE(shifted.evaluateAtPrior(xa, Matrix::Identity(n, n), aug->index(), h, H));
+  EXPECT_FALSE(shifted.evaluateAtPrior(xa, Matrix::Identity(n, n), aug->index(), h, H, R_model));
   cfg.observability_probability = 1.0;
   EXPECT_FALSE(cfg.validate().empty());
 }

@@ -90,7 +90,13 @@ class LocalFilter {
   struct Workspace {  // per measurement dimension, so that nothing reallocates in steady state
     Vector h, r;      // h(x), residual z - h
     Matrix H;         // Jacobian
+    Matrix R_model;   // the model's error covariance (evaluateAtPrior), empty for none
+    Matrix R_total;   // the measurement's R + R_model, where R_model is not empty
   };
+  /// The noise covariance to use for m as last evaluated into w: R, or R + R_model.
+  static const Matrix& noise(const Measurement& m, const Workspace& w) {
+    return w.R_model.size() == 0 ? m.R : w.R_total;
+  }
   struct Accepted {  // a gated measurement with its associated model
     const Measurement* measurement;
     const MeasurementModel* model;

@@ -15,7 +15,8 @@
 // The offset column H f(x) is computed at the estimate, whose rates of change are never exactly those of the
 // vehicle: where the column is not significant against the uncertainty that the prior gives it (a lane line
 // seen from a car driving straight along it), it would only regress the residuals on the filter's own rate
-// noise, so the measurement then leaves the offset alone (docs/LATENCY.md, "Observability").
+// noise, so the measurement then leaves the offset alone and only counts its variance as model error
+// (docs/LATENCY.md, "Observability").
 #pragma once
 
 #include <memory>
@@ -94,9 +95,10 @@ class TimeShiftedModel : public MeasurementModel {
   const char* name() const override { return inner_->name(); }
   /// Without the prior's covariance the offset column is always used.
   bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const override;
-  /// With it, the column (and the shift g d of h) only where g is significant (TimeOffsetConfig).
+  /// With it, the column only where g is significant (TimeOffsetConfig); elsewhere h keeps the shift g d and
+  /// the offset's variance enters as model error, R_model = var(d) g g^T (a consider update: d is not updated).
   bool evaluateAtPrior(const Vector& x, const Eigen::Ref<const Matrix>& M, const StateIndex& idx, Vector& h,
-                       Matrix& H) const override;
+                       Matrix& H, Matrix& R_model) const override;
   void residualInto(const Vector& z, const Vector& h, Vector& r) const override {
     inner_->residualInto(z, h, r);
   }
@@ -105,7 +107,7 @@ class TimeShiftedModel : public MeasurementModel {
 
  private:
   bool evaluateShifted(const Vector& x, const Eigen::Ref<const Matrix>* M, const StateIndex& idx, Vector& h,
-                       Matrix& H) const;
+                       Matrix& H, Matrix* R_model) const;
 
   MeasurementModelPtr inner_;
   std::shared_ptr<const TimeOffsetMotionModel> model_;
