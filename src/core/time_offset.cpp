@@ -161,7 +161,8 @@ bool TimeShiftedModel::evaluateShifted(const Vector& x, const Eigen::Ref<const M
   if (M != nullptr) {
     // A g within its own uncertainty is the estimate's rate noise, not motion: the measurement then leaves d
     // alone (zero column), h keeps the shift g d by the current d (its best prediction), and the variance of
-    // d enters as model error (a consider update) so that the vehicle states are not updated as if d were known.
+    // d enters as model error (a consider update), so that the vehicle states are not updated as if d were
+    // known.
     const int j = offset_index_ - n;
     const double threshold = model_->observabilityThreshold(j, static_cast<int>(g.size()));
     if (threshold > 0.0 && !(rateSignificance(g, Hb * J_f, M->topLeftCorner(n, n)) > threshold)) {

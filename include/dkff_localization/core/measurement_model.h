@@ -22,8 +22,8 @@ class MeasurementModel {
   virtual bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const = 0;
 
   /// evaluate() for a local filter that linearizes at a prior of covariance M (idx.size square: the feedback
-  /// prior of eq 19/20). A model may also return a model-error covariance R_model (dimension() square, added to
-  /// the measurement's R; left empty = none) for a prior uncertainty it leaves out of H. Only a model that
+  /// prior of eq 19/20). A model may also return a model-error covariance R_model (dimension() square, added
+  /// to the measurement's R; left empty = none) for a prior uncertainty it leaves out of H. Only a model that
   /// depends on how well x is known overrides it (TimeShiftedModel, time_offset.h); the default ignores M.
   virtual bool evaluateAtPrior(const Vector& x, const Eigen::Ref<const Matrix>& M, const StateIndex& idx,
                                Vector& h, Matrix& H, Matrix& R_model) const {

@@ -95,8 +95,9 @@ class TimeShiftedModel : public MeasurementModel {
   const char* name() const override { return inner_->name(); }
   /// Without the prior's covariance the offset column is always used.
   bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const override;
-  /// With it, the column only where g is significant (TimeOffsetConfig); elsewhere h keeps the shift g d and
-  /// the offset's variance enters as model error, R_model = var(d) g g^T (a consider update: d is not updated).
+  /// With it, the column only where g is significant (TimeOffsetConfig); elsewhere h keeps the shift g d
+  /// and the offset's variance enters as model error, R_model = var(d) g g^T (a consider update: d is not
+  /// updated).
   bool evaluateAtPrior(const Vector& x, const Eigen::Ref<const Matrix>& M, const StateIndex& idx, Vector& h,
                        Matrix& H, Matrix& R_model) const override;
   void residualInto(const Vector& z, const Vector& h, Vector& r) const override {
