@@ -134,10 +134,14 @@ struct Dkff::Impl {
       ++statistics.dropped_queue_full;
       return false;
     }
-    Entry e{std::max(t_s, base.t_s), next_seq++, id, std::move(m)};
-    if (pending.empty() || !earlier(e, pending.back())) {
-      pending.push_back(std::move(e));
+    const double t_entry = std::max(t_s, base.t_s);
+    if (pending.empty() || !(t_entry < pending.back().t_s)) {
+      // In order (the common case): built in place, so that m (whose z and R live inside it) is moved once.
+      pending.emplace_back();
+      Entry& e = pending.back();
+      e.t_s = t_entry, e.seq = next_seq++, e.filter = id, e.m = std::move(m);
     } else {
+      Entry e{t_entry, next_seq++, id, std::move(m)};
       pending.insert(std::upper_bound(pending.begin(), pending.end(), e, earlier), std::move(e));
     }
     return true;
@@ -177,7 +181,13 @@ struct Dkff::Impl {
       while (end < pending.size() && pending[end].t_s <= t_epoch + tol) ++end;
       Epoch epoch = takeEpoch();
       epoch.t_s = t_epoch;
-      for (std::size_t i = begin; i < end; ++i) epoch.entries.push_back(std::move(pending[i]));
+      if (begin == 0 && end == pending.size()) {
+        std::swap(epoch.entries, pending);  // the whole queue is one epoch: no entry is moved
+        pending.clear();
+        begin = end = 0;
+      } else {
+        for (std::size_t i = begin; i < end; ++i) epoch.entries.push_back(std::move(pending[i]));
+      }
       for (auto& list : per_filter) list.clear();
       for (const Entry& e : epoch.entries) per_filter[e.filter].push_back(&e.m);
       if (!engine->processEpoch(t_epoch, per_filter)) ++statistics.fusion_failures;

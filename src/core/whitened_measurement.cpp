@@ -42,6 +42,8 @@ bool WhitenedMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, cons
     for (int i = j; i < D; ++i) L[j * D + i] = 0.5 * (R(i, j) + R(j, i));
   }
   if (!small::choleskyInPlace<D>(L, D)) return false;
+  double inv_diag[D];  // one division per pivot instead of one per column and pivot
+  for (int a = 0; a < D; ++a) inv_diag[a] = 1.0 / L[a * D + a];
   // A NaN or infinity anywhere in H or r reaches this sum through W or w.
   double check = 0.0;
   const double* Hd = H.data();
@@ -55,7 +57,7 @@ bool WhitenedMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, cons
     for (int a = 0; a < D; ++a) {  // forward substitution L wc = hc
       double v = hc[a];
       for (int m = 0; m < a; ++m) v -= L[m * D + a] * wc[m];
-      wc[a] = v / L[a * D + a];
+      wc[a] = v * inv_diag[a];
       check += wc[a];
     }
     cols_[k++] = c;
@@ -65,7 +67,7 @@ bool WhitenedMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, cons
   for (int a = 0; a < D; ++a) {
     double v = r(a);
     for (int m = 0; m < a; ++m) v -= L[m * D + a] * w_[m];
-    w_[a] = v / L[a * D + a];
+    w_[a] = v * inv_diag[a];
     rr += w_[a] * w_[a];
   }
   r_Rinv_r_ = rr;
@@ -76,26 +78,73 @@ template <int N>
 bool WhitenedMeasurement<N>::mahalanobis(const MatrixN& M, double& d2) const {
   switch (d_) {
     case 1:
-      return mahalanobisFixed<1>(M, d2);
+      return mahalanobisD<1>(M, d2);
     case 2:
-      return mahalanobisFixed<2>(M, d2);
+      return mahalanobisD<2>(M, d2);
     case 3:
-      return mahalanobisFixed<3>(M, d2);
+      return mahalanobisD<3>(M, d2);
     case 4:
-      return mahalanobisFixed<4>(M, d2);
+      return mahalanobisD<4>(M, d2);
     case 5:
-      return mahalanobisFixed<5>(M, d2);
+      return mahalanobisD<5>(M, d2);
     case 6:
-      return mahalanobisFixed<6>(M, d2);
+      return mahalanobisD<6>(M, d2);
     default:
       return false;
   }
 }
 
+// One case of the dispatch on k_ (K <= N: k never exceeds the state size).
+#define DKFF_K_CASE(K, call)           \
+  case K:                              \
+    if constexpr (K <= N) return call; \
+    break;
+
 template <int N>
 template <int D>
+bool WhitenedMeasurement<N>::mahalanobisD(const MatrixN& M, double& d2) const {
+  if constexpr (N != Eigen::Dynamic && D <= 3) {
+    switch (k_) {
+      DKFF_K_CASE(1, (mahalanobisFixed<D, 1>(M, d2)))
+      DKFF_K_CASE(2, (mahalanobisFixed<D, 2>(M, d2)))
+      DKFF_K_CASE(3, (mahalanobisFixed<D, 3>(M, d2)))
+      DKFF_K_CASE(4, (mahalanobisFixed<D, 4>(M, d2)))
+      DKFF_K_CASE(5, (mahalanobisFixed<D, 5>(M, d2)))
+      DKFF_K_CASE(6, (mahalanobisFixed<D, 6>(M, d2)))
+      DKFF_K_CASE(7, (mahalanobisFixed<D, 7>(M, d2)))
+      DKFF_K_CASE(8, (mahalanobisFixed<D, 8>(M, d2)))
+      default:
+        break;
+    }
+  }
+  return mahalanobisFixed<D, 0>(M, d2);
+}
+
+template <int N>
+template <int D>
+void WhitenedMeasurement<N>::accumulateD(const VectorN& dx, MatrixN& Y, VectorN& y) const {
+  if constexpr (N != Eigen::Dynamic && D <= 3) {
+    switch (k_) {
+      DKFF_K_CASE(1, (accumulateFixed<D, 1>(dx, Y, y)))
+      DKFF_K_CASE(2, (accumulateFixed<D, 2>(dx, Y, y)))
+      DKFF_K_CASE(3, (accumulateFixed<D, 3>(dx, Y, y)))
+      DKFF_K_CASE(4, (accumulateFixed<D, 4>(dx, Y, y)))
+      DKFF_K_CASE(5, (accumulateFixed<D, 5>(dx, Y, y)))
+      DKFF_K_CASE(6, (accumulateFixed<D, 6>(dx, Y, y)))
+      DKFF_K_CASE(7, (accumulateFixed<D, 7>(dx, Y, y)))
+      DKFF_K_CASE(8, (accumulateFixed<D, 8>(dx, Y, y)))
+      default:
+        break;
+    }
+  }
+  return accumulateFixed<D, 0>(dx, Y, y);
+}
+
+template <int N>
+template <int D, int K>
 bool WhitenedMeasurement<N>::mahalanobisFixed(const MatrixN& M, double& d2) const {
-  const int k = k_, n = static_cast<int>(M.rows());
+  const int k = K > 0 ? K : k_;
+  const int n = N != Eigen::Dynamic ? N : static_cast<int>(M.rows());
   const double* Md = M.data();
   double S[D * D];  // W M_cc W^T + I, lower triangle
   for (int b = 0; b < D; ++b) {
@@ -131,26 +180,27 @@ void WhitenedMeasurement<N>::accumulate(const VectorN& dx, MatrixN& Y, VectorN& 
   r_Rinv_r += r_Rinv_r_;
   switch (d_) {
     case 1:
-      return accumulateFixed<1>(dx, Y, y);
+      return accumulateD<1>(dx, Y, y);
     case 2:
-      return accumulateFixed<2>(dx, Y, y);
+      return accumulateD<2>(dx, Y, y);
     case 3:
-      return accumulateFixed<3>(dx, Y, y);
+      return accumulateD<3>(dx, Y, y);
     case 4:
-      return accumulateFixed<4>(dx, Y, y);
+      return accumulateD<4>(dx, Y, y);
     case 5:
-      return accumulateFixed<5>(dx, Y, y);
+      return accumulateD<5>(dx, Y, y);
     case 6:
-      return accumulateFixed<6>(dx, Y, y);
+      return accumulateD<6>(dx, Y, y);
     default:
       return;
   }
 }
 
 template <int N>
-template <int D>
+template <int D, int K>
 void WhitenedMeasurement<N>::accumulateFixed(const VectorN& dx, MatrixN& Y, VectorN& y) const {
-  const int k = k_, n = static_cast<int>(Y.rows());
+  const int k = K > 0 ? K : k_;
+  const int n = N != Eigen::Dynamic ? N : static_cast<int>(Y.rows());
   double* Yd = Y.data();
   double wt[D];  // w + W dx_c: the linearization point's innovation (iterated EKF)
   for (int a = 0; a < D; ++a) wt[a] = w_[a];
@@ -171,6 +221,8 @@ void WhitenedMeasurement<N>::accumulateFixed(const VectorN& dx, MatrixN& Y, Vect
     }
   }
 }
+
+#undef DKFF_K_CASE
 
 template <int N>
 bool observedPosterior(const Eigen::Matrix<double, N, N>& Y, const Eigen::Matrix<double, N, 1>& y,

@@ -48,9 +48,15 @@ class WhitenedMeasurement {
   // compiler's vector prologues cost more than the arithmetic at d = 1-3).
   template <int D>
   bool prepareFixed(const Matrix& H, const Matrix& R, const Vector& r);
+  // Dispatch on the number k of observed columns: with k a compile-time constant as well (K > 0; 0: run-time
+  // k_) the gate and the accumulation of a camera point (d = 2, k = 5) unroll completely.
   template <int D>
+  bool mahalanobisD(const MatrixN& M, double& d2) const;
+  template <int D>
+  void accumulateD(const VectorN& dx, MatrixN& Y, VectorN& y) const;
+  template <int D, int K>
   bool mahalanobisFixed(const MatrixN& M, double& d2) const;
-  template <int D>
+  template <int D, int K>
   void accumulateFixed(const VectorN& dx, MatrixN& Y, VectorN& y) const;
 
   int d_ = 0, k_ = 0;

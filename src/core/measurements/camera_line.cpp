@@ -21,10 +21,10 @@ CameraLine::CameraLine(std::shared_ptr<const CameraProjection> cam, const Vector
     : cam_(std::move(cam)), a_map_m_(a_map_m), b_map_m_(b_map_m) {}
 
 bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const {
-  if (!cam_ || !cam_->valid() || !a_map_m_.allFinite() || !b_map_m_.allFinite() || !isUsableState(x, idx)) {
-    return false;
-  }
-  const ProjectionMatrix& pm = cam_->cachedProjection(x, idx);
+  if (!cam_ || !cam_->valid() || !a_map_m_.allFinite() || !b_map_m_.allFinite()) return false;
+  const ProjectionMatrix* pm_usable = cam_->cachedProjectionIfUsable(x, idx);
+  if (pm_usable == nullptr) return false;
+  const ProjectionMatrix& pm = *pm_usable;
   Vector3 a = a_map_m_, b = b_map_m_;
   // Clipping moves an endpoint along the same 3D line, which scales L by a positive factor: the Hesse form
   // and hence the Jacobian are unchanged by it, so the clip point needs no derivative.
@@ -54,7 +54,8 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
   const double n2 = n * n;
   for (int j = 0; j < pm.count; ++j) {
     // d[l]x = dP L P^T + P L dP^T = S - S^T with S = dP L P^T, since L is antisymmetric.
-    const Matrix3 S = pm.dP[j] * LPt;
+    // A position column's dP is [0 | t] (camera_projection.h): S = t L P^T's last row, an outer product.
+    const Matrix3 S = j < pm.num_position ? Matrix3(pm.dP[j].col(3) * LPt.row(3)) : Matrix3(pm.dP[j] * LPt);
     const Vector3 dl = sign * unskew(S - S.transpose());
     const double dm = dl(2) + dl(0) * k.cx + dl(1) * k.cy;
     const double dn = (l(0) * dl(0) + l(1) * dl(1)) / n;
@@ -71,7 +72,8 @@ void CameraLine::residualInto(const Vector& z, const Vector& h, Vector& r) const
     r << z(0) - h(0), dgamma;
   } else {
     // z is the same line as (-rho, gamma + pi), whose gamma is the closer one: compare that form with h, so
-    // that the residual stays z' - h(x) with the Jacobian H of h (flipping h instead would need -H's rho row).
+    // that the residual stays z' - h(x) with the Jacobian H of h (flipping h instead would need -H's rho
+    // row).
     r << -z(0) - h(0), wrapAngle(z(1) - h(1) - M_PI);
   }
 }

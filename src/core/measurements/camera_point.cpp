@@ -11,10 +11,11 @@ CameraPoint::CameraPoint(std::shared_ptr<const CameraProjection> cam, const Vect
     : cam_(std::move(cam)), landmark_map_m_(landmark_map_m) {}
 
 bool CameraPoint::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const {
-  if (!cam_ || !cam_->valid() || !landmark_map_m_.allFinite() || !isUsableState(x, idx)) return false;
-  const ProjectionMatrix& pm = cam_->cachedProjection(x, idx);
+  if (!cam_ || !cam_->valid() || !landmark_map_m_.allFinite()) return false;
+  const ProjectionMatrix* pm = cam_->cachedProjectionIfUsable(x, idx);
+  if (pm == nullptr) return false;
   Vector2 uv_px;
-  if (!cam_->projectPoint(pm, landmark_map_m_, uv_px, &H)) return false;
+  if (!cam_->projectPoint(*pm, landmark_map_m_, uv_px, &H)) return false;
   h = uv_px;
   return H.allFinite();
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 
 #include "dkff_localization/core/measurements/vehicle_pose.h"
 
@@ -12,16 +13,11 @@ namespace {
 
 std::atomic<std::uint64_t> next_camera_id{1};
 
-bool sameLayout(const StateIndex& a, const StateIndex& b) {
-  return a.size == b.size && a.x == b.x && a.y == b.y && a.z == b.z && a.vx == b.vx && a.vy == b.vy &&
-         a.vz == b.vz && a.yaw == b.yaw && a.yaw_rate == b.yaw_rate && a.alpha == b.alpha &&
-         a.alpha_rate == b.alpha_rate && a.phi == b.phi && a.c0 == b.c0 && a.c1 == b.c1;
-}
-
 struct ProjectionCache {
   std::uint64_t camera_id = 0;  // 0: empty
   StateIndex idx;
   std::array<double, kMaxStateSize> x{};
+  bool usable = false;  // x is a usable state of idx (isUsableState)
   ProjectionMatrix pm;
 };
 
@@ -60,6 +56,7 @@ ProjectionMatrix CameraProjection::projection(const Vector& x, const StateIndex&
     d.col(3) = -KR.col(axis);
     pm.column[pm.count++] = position_columns[axis];
   }
+  pm.num_position = pm.count;
   // Rotation states move R_cm and, through it, t_cm: d[R_cm | t_cm] = [dR_cm | -dR_cm p].
   const auto add_rotation = [&](int column, const Matrix3& dR_map_base) {
     if (column < 0) return;
@@ -74,18 +71,39 @@ ProjectionMatrix CameraProjection::projection(const Vector& x, const StateIndex&
   return pm;
 }
 
+namespace {
+
+// The cache entry matches (camera, layout, state): layout and state compared bytewise (a state equal in
+// value but not in bits, e.g. -0.0 against 0.0, only costs a recomputation).
+bool cacheHit(const ProjectionCache& cache, std::uint64_t id, const Vector& x, const StateIndex& idx) {
+  static_assert(sizeof(StateIndex) == 14 * sizeof(int), "StateIndex is compared bytewise: no padding");
+  return cache.camera_id == id && x.size() == cache.idx.size &&
+         std::memcmp(&cache.idx, &idx, sizeof(StateIndex)) == 0 &&
+         std::memcmp(cache.x.data(), x.data(), sizeof(double) * x.size()) == 0;
+}
+
+thread_local ProjectionCache projection_cache;
+
+}  // namespace
+
 const ProjectionMatrix& CameraProjection::cachedProjection(const Vector& x, const StateIndex& idx) const {
-  thread_local ProjectionCache cache;
+  ProjectionCache& cache = projection_cache;
   const bool keyable = x.size() <= kMaxStateSize;
-  if (keyable && cache.camera_id == id_ && sameLayout(cache.idx, idx) &&
-      std::equal(x.data(), x.data() + x.size(), cache.x.begin())) {
-    return cache.pm;
-  }
+  if (keyable && cacheHit(cache, id_, x, idx)) return cache.pm;
   cache.pm = projection(x, idx);
   cache.camera_id = keyable ? id_ : 0;
   cache.idx = idx;
+  cache.usable = isUsableState(x, idx);  // once per miss, so that cachedProjectionIfUsable can trust a hit
   if (keyable) std::copy(x.data(), x.data() + x.size(), cache.x.begin());
   return cache.pm;
+}
+
+const ProjectionMatrix* CameraProjection::cachedProjectionIfUsable(const Vector& x,
+                                                                   const StateIndex& idx) const {
+  const ProjectionCache& cache = projection_cache;
+  if (cache.usable && x.size() <= kMaxStateSize && cacheHit(cache, id_, x, idx)) return &cache.pm;
+  if (!isUsableState(x, idx)) return nullptr;
+  return &cachedProjection(x, idx);
 }
 
 double CameraProjection::depth(const ProjectionMatrix& pm, const Vector3& X_map_m) {
@@ -103,7 +121,7 @@ bool CameraProjection::projectPoint(const ProjectionMatrix& pm, const Vector3& X
   if (J_uv_x) {
     J_uv_x->setZero(2, pm.state_size);
     for (int k = 0; k < pm.count; ++k) {
-      const Vector3 dxh = pm.dP[k] * X;
+      const Vector3 dxh = k < pm.num_position ? Vector3(pm.dP[k].col(3)) : Vector3(pm.dP[k] * X);
       J_uv_x->col(pm.column[k]) = (dxh.head<2>() - uv_px * dxh(2)) * inv_w;
     }
   }

@@ -26,7 +26,10 @@ struct ProjectionMatrix {
   static constexpr int kMaxPoseStates = 5;
   Matrix34 P = Matrix34::Zero();
   int state_size = 0;
-  int count = 0;                                  ///< number of valid entries in column/dP
+  int count = 0;  ///< number of valid entries in column/dP
+  /// The first num_position entries are the position states: their dP is [0 | -K R_cm e_axis] (only the
+  /// last column is non-zero), so dP [X; 1] = dP.col(3) needs no product.
+  int num_position = 0;
   std::array<int, kMaxPoseStates> column{};       ///< state column of dP[k]
   std::array<Matrix34, kMaxPoseStates> dP{};      ///< dP/dx_column[k]
   Vector3 camera_center_map_m = Vector3::Zero();  ///< optical centre in the map frame
@@ -51,6 +54,9 @@ class CameraProjection {
   /// and lines of one local-filter update are evaluated at one state and then share a single P(x). The
   /// reference stays valid until this thread's next call.
   const ProjectionMatrix& cachedProjection(const Vector& x, const StateIndex& idx) const;
+  /// cachedProjection() for any x: nullptr when x is not a usable state of layout idx (isUsableState). A hit
+  /// in the cache (a state already found usable) skips that check.
+  const ProjectionMatrix* cachedProjectionIfUsable(const Vector& x, const StateIndex& idx) const;
 
   /// Depth [m] of a map point: the optical z coordinate, equal to the third row of P [X; 1].
   static double depth(const ProjectionMatrix& pm, const Vector3& X_map_m);
