@@ -53,16 +53,17 @@ bool usable(const Measurement& m) {
   if (d == 0 || m.candidates.empty() || m.R.rows() != d || m.R.cols() != d) return false;
   const double* z = m.z.data();
   const double* R = m.R.data();
-  double scale = 0.0;
-  bool finite = true;
-  for (int i = 0; i < d; ++i) finite = finite && std::isfinite(z[i]);
-  for (int i = 0; i < d * d; ++i) {
-    finite = finite && std::isfinite(R[i]);
-    scale = std::max(scale, std::abs(R[i]));
-  }
-  if (!finite) return false;
+  // v - v is 0 for a finite v and NaN otherwise: one sum tests every value without a branch per value.
+  double not_finite = 0.0;
+  for (int i = 0; i < d; ++i) not_finite += z[i] - z[i];
+  for (int i = 0; i < d * d; ++i) not_finite += R[i] - R[i];
+  if (!(not_finite == 0.0)) return false;
+  double scale = 0.0;  // the largest diagonal entry, which is the largest entry of a PD matrix
   for (int i = 0; i < d; ++i) {
     if (!(R[i * d + i] > 0.0)) return false;
+    scale = std::max(scale, R[i * d + i]);
+  }
+  for (int i = 0; i < d; ++i) {
     for (int j = 0; j < i; ++j) {
       if (std::abs(R[j * d + i] - R[i * d + j]) > 1e-9 * scale) return false;  // not symmetric
     }
@@ -70,8 +71,8 @@ bool usable(const Measurement& m) {
   for (const auto& c : m.candidates) {
     if (c == nullptr || c->dimension() != d) return false;
   }
-  // A positive diagonal here; full positive definiteness is checked by the Cholesky factorization at fusion
-  // time (which counts a failure as invalid too), so the common case pays for one factorization only.
+  // A positive diagonal here; full positive definiteness is checked by the factorization at fusion time
+  // (which counts a failure as invalid too), so the common case pays for one factorization only.
   return true;
 }
 
@@ -136,10 +137,8 @@ struct Dkff::Impl {
     }
     const double t_entry = std::max(t_s, base.t_s);
     if (pending.empty() || !(t_entry < pending.back().t_s)) {
-      // In order (the common case): built in place, so that m (whose z and R live inside it) is moved once.
-      pending.emplace_back();
-      Entry& e = pending.back();
-      e.t_s = t_entry, e.seq = next_seq++, e.filter = id, e.m = std::move(m);
+      // In order (the common case): appended, m's buffers moved (not copied).
+      pending.push_back(Entry{t_entry, next_seq++, id, std::move(m)});
     } else {
       Entry e{t_entry, next_seq++, id, std::move(m)};
       pending.insert(std::upper_bound(pending.begin(), pending.end(), e, earlier), std::move(e));

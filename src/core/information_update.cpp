@@ -263,7 +263,7 @@ template <int N>
 double observedLocalMasterStatistic(const Eigen::Matrix<double, N, N>& Y,
                                     const Eigen::Matrix<double, N, 1>& y,
                                     const Eigen::Matrix<double, N, N>& M, int& dof) {
-  constexpr int kCap = WhitenedMeasurement<N>::kMaxCols;
+  constexpr int kCap = GatheredMeasurement<N>::kMaxCols;
   if (Y.rows() <= kCap) {
     const int n = static_cast<int>(Y.rows());
     int cols[kCap];

@@ -48,7 +48,7 @@ typename LocalFilter<N>::Workspace& LocalFilter<N>::workspace(int dim) {
 template <int N>
 bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
                                   const Vector& x, const MatrixN& M) {
-  whitened_ready_ = false;
+  gathered_ready_ = false;
   const int d = mm.dimension();
   if (d < 1 || m.z.size() != d || m.R.rows() != d || m.R.cols() != d) return false;
   Workspace& w = workspace(d);
@@ -60,10 +60,10 @@ bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& 
   }
   mm.residualInto(m.z, w.h, w.r);
   if (w.r.size() != d) return false;
-  if (WhitenedMeasurement<N>::supports(d, state_size_)) {
+  if (GatheredMeasurement<N>::supports(d, state_size_)) {
     // prepare() rejects non-finite H or r and an R that is not positive definite.
-    whitened_ready_ = whitened_.prepare(w.H, noise(m, w), w.r);
-    return whitened_ready_;
+    gathered_ready_ = gathered_.prepare(w.H, noise(m, w), w.r);
+    return gathered_ready_;
   }
   return w.H.allFinite() && w.r.allFinite();
 }
@@ -72,7 +72,7 @@ template <int N>
 bool LocalFilter<N>::score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
                            const MeasurementModel& mm, double& d2) {
   if (!evaluateInto(m, mm, model.index(), prior.m_dynamic, prior.M)) return false;
-  if (whitened_ready_) return whitened_.mahalanobis(prior.M, d2);
+  if (gathered_ready_) return gathered_.mahalanobis(prior.M, d2);
   const Workspace& w = workspace(mm.dimension());
   return informationMahalanobis<N>(w.H, prior.M, noise(m, w), w.r, d2);
 }
@@ -82,8 +82,8 @@ bool LocalFilter<N>::accumulate(const Measurement& m, const MeasurementModel& mm
                                 const Vector& x_lin, const MatrixN& M, const VectorN& dx_lin, bool reuse,
                                 MatrixN& Y, VectorN& y, double& r_Rinv_r) {
   if (!reuse && !evaluateInto(m, mm, idx, x_lin, M)) return false;
-  if (whitened_ready_) {
-    whitened_.accumulate(dx_lin, Y, y, r_Rinv_r);
+  if (gathered_ready_) {
+    gathered_.accumulate(dx_lin, Y, y, r_Rinv_r);
     return true;
   }
   const Workspace& w = workspace(mm.dimension());

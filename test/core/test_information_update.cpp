@@ -68,13 +68,13 @@ TEST(SmallCholesky, RejectsIndefiniteAndNonFinite) {
 }
 
 template <int N>
-void checkWhitenedAgainstDense(int n) {
+void checkGatheredAgainstDense(int n) {
   using MatrixN = Eigen::Matrix<double, N, N>;
   using VectorN = Eigen::Matrix<double, N, 1>;
   std::mt19937 rng(11 + n);
   std::normal_distribution<double> g(0.0, 1.0);
   for (int trial = 0; trial < 50; ++trial) {
-    const int d = 1 + trial % WhitenedMeasurement<N>::kMaxDim;
+    const int d = 1 + trial % GatheredMeasurement<N>::kMaxDim;
     const Matrix H = randomSparseJacobian(rng, d, n);
     const Matrix R = randomSpd<Eigen::Dynamic>(rng, d);
     Vector r(d);
@@ -83,7 +83,7 @@ void checkWhitenedAgainstDense(int n) {
     VectorN dx(n);
     for (int i = 0; i < n; ++i) dx(i) = g(rng);
 
-    WhitenedMeasurement<N> w;
+    GatheredMeasurement<N> w;
     ASSERT_TRUE(w.prepare(H, R, r));
     double d2 = -1.0;
     ASSERT_TRUE(w.mahalanobis(M, d2));
@@ -122,12 +122,12 @@ void checkWhitenedAgainstDense(int n) {
   }
 }
 
-TEST(WhitenedMeasurement, MatchesDenseFormulas13) { checkWhitenedAgainstDense<13>(13); }
-TEST(WhitenedMeasurement, MatchesDenseFormulas7) { checkWhitenedAgainstDense<7>(7); }
-TEST(WhitenedMeasurement, MatchesDenseFormulasDynamic) { checkWhitenedAgainstDense<Eigen::Dynamic>(9); }
+TEST(GatheredMeasurement, MatchesDenseFormulas13) { checkGatheredAgainstDense<13>(13); }
+TEST(GatheredMeasurement, MatchesDenseFormulas7) { checkGatheredAgainstDense<7>(7); }
+TEST(GatheredMeasurement, MatchesDenseFormulasDynamic) { checkGatheredAgainstDense<Eigen::Dynamic>(9); }
 
-TEST(WhitenedMeasurement, RejectsBadNoiseAndNonFiniteValues) {
-  WhitenedMeasurement<7> w;
+TEST(GatheredMeasurement, RejectsBadNoiseAndNonFiniteValues) {
+  GatheredMeasurement<7> w;
   Matrix H = Matrix::Zero(2, 7);
   H(0, 0) = 1.0, H(1, 1) = 1.0;
   const Vector r = Vector::Ones(2);
@@ -140,7 +140,7 @@ TEST(WhitenedMeasurement, RejectsBadNoiseAndNonFiniteValues) {
   r_inf(1) = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(w.prepare(H, Matrix::Identity(2, 2), r_inf));
   EXPECT_FALSE(w.prepare(H, Matrix::Identity(3, 3), r));  // sizes
-  EXPECT_FALSE(WhitenedMeasurement<7>::supports(7, 7));
+  EXPECT_FALSE(GatheredMeasurement<7>::supports(7, 7));
 }
 
 TEST(ObservedPosterior, NoObservedStatesGivesZero) {

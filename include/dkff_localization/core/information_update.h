@@ -20,12 +20,13 @@ bool informationAccumulate(const Matrix& H, const Matrix& R, const Vector& r,
                            const Eigen::Matrix<double, N, 1>& dx, Eigen::Matrix<double, N, N>& Y,
                            Eigen::Matrix<double, N, 1>& y, double& r_Rinv_r);
 
-/// One measurement's algebra on the columns c where its Jacobian H (d x n) is non-zero, whitened by its noise
-/// R = L L^T: W = L^-1 H_c, w = L^-1 r. Then r^T (H M H^T + R)^-1 r = w^T (W M_cc W^T + I)^-1 w, and the
-/// information increments are W^T W and W^T (w + W dx_c). prepare() once per evaluation; the gate statistic
-/// and the accumulation share it (one gather, one factorization of R). Stack storage only.
+/// One measurement's algebra on the columns c where its Jacobian H (d x n) is non-zero: H_c gathered once,
+/// R^-1 formed once (in closed form for d = 1, 2: no square root or division chain on the gate's critical
+/// path; from a Cholesky factor for d >= 3). Then the gate statistic is r^T (H_c M_cc H_c^T + R)^-1 r and
+/// the information increments are H_c^T R^-1 H_c and H_c^T R^-1 (r + H_c dx_c). prepare() once per
+/// evaluation; the gate statistic and the accumulation share it. Stack storage only.
 template <int N>
-class WhitenedMeasurement {
+class GatheredMeasurement {
  public:
   using MatrixN = Eigen::Matrix<double, N, N>;
   using VectorN = Eigen::Matrix<double, N, 1>;
@@ -34,8 +35,8 @@ class WhitenedMeasurement {
 
   /// Whether prepare() can take a d x n Jacobian (else use the generic functions above).
   static bool supports(int d, int n) { return d >= 1 && d <= kMaxDim && n >= 1 && n <= kMaxCols; }
-  /// False when R (its lower triangle is read) is not positive definite, or H, R or r hold non-finite
-  /// values (checked on the whitened result), or the sizes are unsupported.
+  /// False when R (symmetrized) is not positive definite, or H, R or r hold non-finite values, or the sizes
+  /// are unsupported.
   bool prepare(const Matrix& H, const Matrix& R, const Vector& r);
   /// d2 = r^T (H M H^T + R)^-1 r. False when the innovation covariance is not positive definite.
   bool mahalanobis(const MatrixN& M, double& d2) const;
@@ -61,8 +62,10 @@ class WhitenedMeasurement {
 
   int d_ = 0, k_ = 0;
   int cols_[kMaxCols];
-  double W_[kMaxCols][kMaxDim];  // W's gathered column j, contiguous
-  double w_[kMaxDim];
+  double Hc_[kMaxCols][kMaxDim];  // H's gathered column j, contiguous
+  double r_[kMaxDim];
+  double R_[kMaxDim * kMaxDim];     // symmetrized R, column-major d x d
+  double Rinv_[kMaxDim * kMaxDim];  // R^-1, column-major d x d
   double r_Rinv_r_ = 0.0;
 };
 

@@ -103,7 +103,7 @@ class LocalFilter {
   };
   Workspace& workspace(int dim);
   /// Evaluates mm at x (linearizing at the prior of covariance M) into the workspace of its dimension (h, H,
-  /// r) and prepares whitened_ from it (or, for sizes it does not take, clears whitened_ready_). False if not
+  /// r) and prepares gathered_ from it (or, for sizes it does not take, clears gathered_ready_). False if not
   /// evaluable.
   bool evaluateInto(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx, const Vector& x,
                     const MatrixN& M);
@@ -138,8 +138,8 @@ class LocalFilter {
   MatrixN Y_, Y_next_;
   VectorN y_, y_next_, dx_, dx_next_;
   Eigen::LLT<MatrixN> info_llt_;  // fallback of the posterior for state sizes observedPosterior does not take
-  WhitenedMeasurement<N> whitened_;  // the measurement last evaluated (score() -> accumulate() reuse)
-  bool whitened_ready_ = false;
+  GatheredMeasurement<N> gathered_;  // the measurement last evaluated (score() -> accumulate() reuse)
+  bool gathered_ready_ = false;
   bool has_support_ = false;
   double support_time_s_ = 0.0;
   MatrixN support_Y_;

@@ -14,21 +14,24 @@ namespace small {
 
 /// A = L L^T in place: the lower triangle of A (column-major, n x n) becomes L; the strict upper triangle is
 /// not read and is left as it was. False (A partly overwritten) unless every pivot is positive and finite.
+/// Right-looking (outer-product) order: each step scales a column and updates the trailing lower triangle
+/// with independent multiply-subtracts along contiguous columns, so the dependency chain is one pivot per
+/// column (the dot-product order chains j products before each pivot and each entry).
 template <int Fixed = -1>
 inline bool choleskyInPlace(double* A, int n_runtime) {
   const int n = Fixed > 0 ? Fixed : n_runtime;
   for (int j = 0; j < n; ++j) {
     double* col_j = A + j * n;
-    double d = col_j[j];
-    for (int m = 0; m < j; ++m) d -= A[m * n + j] * A[m * n + j];  // L(j, m)^2
+    const double d = col_j[j];
     if (!(d > 0.0) || !std::isfinite(d)) return false;
     const double l_jj = std::sqrt(d);
     col_j[j] = l_jj;
     const double inv = 1.0 / l_jj;
-    for (int i = j + 1; i < n; ++i) {
-      double v = col_j[i];
-      for (int m = 0; m < j; ++m) v -= A[m * n + i] * A[m * n + j];
-      col_j[i] = v * inv;
+    for (int i = j + 1; i < n; ++i) col_j[i] *= inv;
+    for (int c = j + 1; c < n; ++c) {  // A(c:, c) -= L(c:, j) L(c, j)
+      const double l_cj = col_j[c];
+      double* col_c = A + c * n;
+      for (int i = c; i < n; ++i) col_c[i] -= col_j[i] * l_cj;
     }
   }
   return true;
@@ -45,14 +48,15 @@ inline void solveLower(const double* L, int n_runtime, double* b) {
   }
 }
 
-/// b <- L^-T b (backward substitution).
+/// b <- L^-T b (backward substitution), in the same column order: b[i] final, then its term subtracted from
+/// every b[m], m < i (independent updates instead of one chained dot product per entry).
 template <int Fixed = -1>
 inline void solveLowerTransposed(const double* L, int n_runtime, double* b) {
   const int n = Fixed > 0 ? Fixed : n_runtime;
   for (int i = n - 1; i >= 0; --i) {
-    double v = b[i];
-    for (int m = i + 1; m < n; ++m) v -= L[i * n + m] * b[m];
-    b[i] = v / L[i * n + i];
+    b[i] /= L[i * n + i];
+    const double bi = b[i];
+    for (int m = 0; m < i; ++m) b[m] -= L[m * n + i] * bi;  // L^T(m, i) = L(i, m)
   }
 }
 
@@ -68,34 +72,45 @@ inline void solveCholesky(const double* L, int n_runtime, double* b) {
 template <int Fixed = -1>
 inline void inverseFromCholesky(const double* L, int n_runtime, double* inv, double* work) {
   const int n = Fixed > 0 ? Fixed : n_runtime;
-  // work = L^-1 (lower triangular), column by column: L X = I.
+  // X = L^-1 (lower triangular) row by row, row i of X stored contiguously at work + i n:
+  // X(i, :) = (e_i - sum_{m < i} L(i, m) X(m, :)) / L(i, i). Within a row the entries are independent
+  // multiply-subtracts, and one reciprocal pivot per row replaces a division per entry.
+  for (int i = 0; i < n; ++i) {
+    double* row = work + i * n;
+    for (int c = 0; c < i; ++c) row[c] = 0.0;
+    row[i] = 1.0;
+    for (int m = 0; m < i; ++m) {
+      const double l_im = L[m * n + i];
+      const double* row_m = work + m * n;
+      for (int c = 0; c <= m; ++c) row[c] -= l_im * row_m[c];
+    }
+    const double inv_pivot = 1.0 / L[i * n + i];
+    for (int c = 0; c <= i; ++c) row[c] *= inv_pivot;
+  }
+  // inv = X^T X, accumulated over the rows m of X: inv(i, j) += X(m, i) X(m, j) for i, j <= m (lower
+  // triangle, contiguous columns), then mirrored; symmetric by construction.
   for (int j = 0; j < n; ++j) {
-    double* x = work + j * n;
-    for (int i = 0; i < j; ++i) x[i] = 0.0;
-    x[j] = 1.0 / L[j * n + j];
-    for (int i = j + 1; i < n; ++i) {
-      double v = 0.0;
-      for (int m = j; m < i; ++m) v -= L[m * n + i] * x[m];
-      x[i] = v / L[i * n + i];
+    for (int i = j; i < n; ++i) inv[j * n + i] = 0.0;
+  }
+  for (int m = 0; m < n; ++m) {
+    const double* row_m = work + m * n;
+    for (int j = 0; j <= m; ++j) {
+      const double x_mj = row_m[j];
+      double* col_j = inv + j * n;
+      for (int i = j; i <= m; ++i) col_j[i] += row_m[i] * x_mj;
     }
   }
-  // inv(i, j) = sum_{m >= max(i, j)} Li(m, i) Li(m, j); symmetric by construction.
   for (int j = 0; j < n; ++j) {
-    const double* xj = work + j * n;
-    for (int i = j; i < n; ++i) {
-      const double* xi = work + i * n;
-      double v = 0.0;
-      for (int m = i; m < n; ++m) v += xi[m] * xj[m];
-      inv[j * n + i] = v;
-      inv[i * n + j] = v;
-    }
+    for (int i = j + 1; i < n; ++i) inv[i * n + j] = inv[j * n + i];
   }
 }
 
 /// psdPseudoInverseQuadratic (consistency_monitor.h) on a k x k symmetric column-major array: x^T A^+ x by a
 /// diagonally pivoted Cholesky factorization that stops at the first pivot below rel_tol * the largest; rank
-/// = the pivots taken. A and x are overwritten.
-inline double pivotedQuadratic(double* A, double* x, int k, double rel_tol, int& rank) {
+/// = the pivots taken. A and x are overwritten. Fixed > 0: k is that constant.
+template <int Fixed = -1>
+inline double pivotedQuadratic(double* A, double* x, int k_runtime, double rel_tol, int& rank) {
+  const int k = Fixed > 0 ? Fixed : k_runtime;
   rank = 0;
   double first_pivot = 0.0, q = 0.0;
   for (int j = 0; j < k; ++j) {

@@ -52,6 +52,7 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
 
   H.setZero(2, idx.size);
   const double n2 = n * n;
+  double check = h(0) + h(1);  // a NaN or infinity among the values written reaches this sum
   for (int j = 0; j < pm.count; ++j) {
     // d[l]x = dP L P^T + P L dP^T = S - S^T with S = dP L P^T, since L is antisymmetric.
     // A position column's dP is [0 | t] (camera_projection.h): S = t L P^T's last row, an outer product.
@@ -61,8 +62,9 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
     const double dn = (l(0) * dl(0) + l(1) * dl(1)) / n;
     H(0, pm.column[j]) = (-dm * n + m * dn) / n2;
     H(1, pm.column[j]) = (l(0) * dl(1) - l(1) * dl(0)) / n2;
+    check += H(0, pm.column[j]) + H(1, pm.column[j]);
   }
-  return h.allFinite() && H.allFinite();
+  return std::isfinite(check);
 }
 
 void CameraLine::residualInto(const Vector& z, const Vector& h, Vector& r) const {

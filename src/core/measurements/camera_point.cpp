@@ -17,7 +17,7 @@ bool CameraPoint::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Ma
   Vector2 uv_px;
   if (!cam_->projectPoint(*pm, landmark_map_m_, uv_px, &H)) return false;
   h = uv_px;
-  return H.allFinite();
+  return true;  // projectPoint checked uv and every column it wrote into H (the rest is zero)
 }
 
 }  // namespace core

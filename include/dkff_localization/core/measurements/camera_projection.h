@@ -61,8 +61,8 @@ class CameraProjection {
   /// Depth [m] of a map point: the optical z coordinate, equal to the third row of P [X; 1].
   static double depth(const ProjectionMatrix& pm, const Vector3& X_map_m);
 
-  /// Pixel (u, v) of a map point; false when it is not in front of the camera (depth <= min depth). With
-  /// J_uv_x non-null it receives du,v/dx (2 x state size).
+  /// Pixel (u, v) of a map point; false when it is not in front of the camera (depth <= min depth) or a
+  /// value is not finite. With J_uv_x non-null it receives du,v/dx (2 x state size).
   bool projectPoint(const ProjectionMatrix& pm, const Vector3& X_map_m, Vector2& uv_px,
                     Matrix* J_uv_x = nullptr) const;
 

@@ -1,0 +1,271 @@
+// The stack-only measurement algebra of the fixed-size local filters (information_update.h): a measurement
+// gathered on the columns its Jacobian touches, with R^-1 formed once.
+#include <cmath>
+#include <limits>
+
+#include "dkff_localization/core/information_update.h"
+#include "dkff_localization/core/small_cholesky.h"
+
+namespace dkff_localization {
+namespace core {
+
+namespace {
+
+// A^-1 of a symmetric D x D matrix (column-major, full) in closed form for D = 1, 2 (one division), from the
+// Cholesky factor for D >= 3. False unless positive definite.
+template <int D>
+bool inverseSpdSmall(const double* A, double* inv) {
+  if constexpr (D == 1) {
+    if (!(A[0] > 0.0) || !std::isfinite(A[0])) return false;
+    inv[0] = 1.0 / A[0];
+    return true;
+  } else if constexpr (D == 2) {
+    const double det = A[0] * A[3] - A[1] * A[1];
+    if (!(A[0] > 0.0) || !(det > 0.0) || !std::isfinite(det)) return false;
+    const double s = 1.0 / det;
+    inv[0] = A[3] * s, inv[3] = A[0] * s, inv[1] = inv[2] = -A[1] * s;
+    return true;
+  } else {
+    double L[D * D], work[D * D];
+    for (int i = 0; i < D * D; ++i) L[i] = A[i];
+    if (!small::choleskyInPlace<D>(L, D)) return false;
+    small::inverseFromCholesky<D>(L, D, inv, work);
+    return true;
+  }
+}
+
+// v^T A^-1 v of a symmetric positive definite D x D matrix (lower triangle read), closed form for D = 1, 2.
+// False unless positive definite and finite.
+template <int D>
+bool inverseQuadratic(double* A, const double* v, double& q) {
+  double value = 0.0;
+  if constexpr (D == 1) {
+    if (!(A[0] > 0.0)) return false;
+    value = v[0] * v[0] / A[0];
+  } else if constexpr (D == 2) {
+    const double det = A[0] * A[3] - A[1] * A[1];
+    if (!(A[0] > 0.0) || !(det > 0.0)) return false;
+    value = (A[3] * v[0] * v[0] - 2.0 * A[1] * v[0] * v[1] + A[0] * v[1] * v[1]) / det;
+  } else {
+    if (!small::choleskyInPlace<D>(A, D)) return false;
+    double t[D];
+    for (int a = 0; a < D; ++a) t[a] = v[a];
+    small::solveLower<D>(A, D, t);
+    for (int a = 0; a < D; ++a) value += t[a] * t[a];
+  }
+  if (!std::isfinite(value)) return false;
+  q = value;
+  return true;
+}
+
+}  // namespace
+
+template <int N>
+bool GatheredMeasurement<N>::prepare(const Matrix& H, const Matrix& R, const Vector& r) {
+  const int d = static_cast<int>(H.rows()), n = static_cast<int>(H.cols());
+  k_ = 0;
+  if (!supports(d, n) || R.rows() != d || R.cols() != d || r.size() != d) return false;
+  d_ = d;
+  switch (d) {
+    case 1:
+      return prepareFixed<1>(H, R, r);
+    case 2:
+      return prepareFixed<2>(H, R, r);
+    case 3:
+      return prepareFixed<3>(H, R, r);
+    case 4:
+      return prepareFixed<4>(H, R, r);
+    case 5:
+      return prepareFixed<5>(H, R, r);
+    case 6:
+      return prepareFixed<6>(H, R, r);
+    default:
+      return false;
+  }
+}
+
+template <int N>
+template <int D>
+bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, const Vector& r) {
+  const int n = static_cast<int>(H.cols());
+  for (int j = 0; j < D; ++j) {
+    for (int i = 0; i < D; ++i) R_[j * D + i] = 0.5 * (R(i, j) + R(j, i));
+  }
+  if (!inverseSpdSmall<D>(R_, Rinv_)) return false;
+  // A NaN or infinity anywhere in H, r or R^-1 reaches this sum.
+  double check = 0.0;
+  const double* Hd = H.data();
+  int k = 0;
+  for (int c = 0; c < n; ++c) {
+    const double* hc = Hd + c * D;
+    bool nonzero = false;
+    for (int a = 0; a < D; ++a) nonzero = nonzero || hc[a] != 0.0;
+    if (!nonzero) continue;
+    for (int a = 0; a < D; ++a) Hc_[k][a] = hc[a], check += hc[a];
+    cols_[k++] = c;
+  }
+  k_ = k;
+  double rr = 0.0;
+  for (int a = 0; a < D; ++a) r_[a] = r(a);
+  for (int b = 0; b < D; ++b) {
+    double v = 0.0;
+    for (int a = 0; a < D; ++a) v += Rinv_[b * D + a] * r_[a];
+    rr += r_[b] * v;
+  }
+  for (int i = 0; i < D * D; ++i) check += Rinv_[i];
+  r_Rinv_r_ = rr;
+  return std::isfinite(check + rr);
+}
+
+template <int N>
+bool GatheredMeasurement<N>::mahalanobis(const MatrixN& M, double& d2) const {
+  switch (d_) {
+    case 1:
+      return mahalanobisD<1>(M, d2);
+    case 2:
+      return mahalanobisD<2>(M, d2);
+    case 3:
+      return mahalanobisD<3>(M, d2);
+    case 4:
+      return mahalanobisD<4>(M, d2);
+    case 5:
+      return mahalanobisD<5>(M, d2);
+    case 6:
+      return mahalanobisD<6>(M, d2);
+    default:
+      return false;
+  }
+}
+
+// One case of the dispatch on k_ (K <= N: k never exceeds the state size).
+#define DKFF_K_CASE(K, call)           \
+  case K:                              \
+    if constexpr (K <= N) return call; \
+    break;
+
+template <int N>
+template <int D>
+bool GatheredMeasurement<N>::mahalanobisD(const MatrixN& M, double& d2) const {
+  if constexpr (N != Eigen::Dynamic && D <= 3) {
+    switch (k_) {
+      DKFF_K_CASE(1, (mahalanobisFixed<D, 1>(M, d2)))
+      DKFF_K_CASE(2, (mahalanobisFixed<D, 2>(M, d2)))
+      DKFF_K_CASE(3, (mahalanobisFixed<D, 3>(M, d2)))
+      DKFF_K_CASE(4, (mahalanobisFixed<D, 4>(M, d2)))
+      DKFF_K_CASE(5, (mahalanobisFixed<D, 5>(M, d2)))
+      DKFF_K_CASE(6, (mahalanobisFixed<D, 6>(M, d2)))
+      DKFF_K_CASE(7, (mahalanobisFixed<D, 7>(M, d2)))
+      DKFF_K_CASE(8, (mahalanobisFixed<D, 8>(M, d2)))
+      default:
+        break;
+    }
+  }
+  return mahalanobisFixed<D, 0>(M, d2);
+}
+
+template <int N>
+template <int D>
+void GatheredMeasurement<N>::accumulateD(const VectorN& dx, MatrixN& Y, VectorN& y) const {
+  if constexpr (N != Eigen::Dynamic && D <= 3) {
+    switch (k_) {
+      DKFF_K_CASE(1, (accumulateFixed<D, 1>(dx, Y, y)))
+      DKFF_K_CASE(2, (accumulateFixed<D, 2>(dx, Y, y)))
+      DKFF_K_CASE(3, (accumulateFixed<D, 3>(dx, Y, y)))
+      DKFF_K_CASE(4, (accumulateFixed<D, 4>(dx, Y, y)))
+      DKFF_K_CASE(5, (accumulateFixed<D, 5>(dx, Y, y)))
+      DKFF_K_CASE(6, (accumulateFixed<D, 6>(dx, Y, y)))
+      DKFF_K_CASE(7, (accumulateFixed<D, 7>(dx, Y, y)))
+      DKFF_K_CASE(8, (accumulateFixed<D, 8>(dx, Y, y)))
+      default:
+        break;
+    }
+  }
+  return accumulateFixed<D, 0>(dx, Y, y);
+}
+
+template <int N>
+template <int D, int K>
+bool GatheredMeasurement<N>::mahalanobisFixed(const MatrixN& M, double& d2) const {
+  const int k = K > 0 ? K : k_;
+  const int n = N != Eigen::Dynamic ? N : static_cast<int>(M.rows());
+  const double* Md = M.data();
+  double S[D * D];  // H_c M_cc H_c^T + R, lower triangle
+  for (int b = 0; b < D; ++b) {
+    for (int a = b; a < D; ++a) S[b * D + a] = R_[b * D + a];
+  }
+  for (int j = 0; j < k; ++j) {
+    double t[D];  // column j of H_c M_cc
+    for (int a = 0; a < D; ++a) t[a] = 0.0;
+    const double* Mj = Md + cols_[j] * n;
+    for (int i = 0; i < k; ++i) {
+      const double m = Mj[cols_[i]];
+      for (int a = 0; a < D; ++a) t[a] += Hc_[i][a] * m;
+    }
+    for (int b = 0; b < D; ++b) {
+      for (int a = b; a < D; ++a) S[b * D + a] += t[a] * Hc_[j][b];
+    }
+  }
+  if constexpr (D == 2) S[2] = S[1];  // the closed form reads the full 2 x 2
+  return inverseQuadratic<D>(S, r_, d2);
+}
+
+template <int N>
+void GatheredMeasurement<N>::accumulate(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const {
+  r_Rinv_r += r_Rinv_r_;
+  switch (d_) {
+    case 1:
+      return accumulateD<1>(dx, Y, y);
+    case 2:
+      return accumulateD<2>(dx, Y, y);
+    case 3:
+      return accumulateD<3>(dx, Y, y);
+    case 4:
+      return accumulateD<4>(dx, Y, y);
+    case 5:
+      return accumulateD<5>(dx, Y, y);
+    case 6:
+      return accumulateD<6>(dx, Y, y);
+    default:
+      return;
+  }
+}
+
+template <int N>
+template <int D, int K>
+void GatheredMeasurement<N>::accumulateFixed(const VectorN& dx, MatrixN& Y, VectorN& y) const {
+  const int k = K > 0 ? K : k_;
+  const int n = N != Eigen::Dynamic ? N : static_cast<int>(Y.rows());
+  double* Yd = Y.data();
+  double rt[D];  // r + H_c dx_c: the linearization point's innovation (iterated EKF)
+  for (int a = 0; a < D; ++a) rt[a] = r_[a];
+  for (int j = 0; j < k; ++j) {
+    const double dxj = dx(cols_[j]);
+    for (int a = 0; a < D; ++a) rt[a] += Hc_[j][a] * dxj;
+  }
+  for (int j = 0; j < k; ++j) {
+    double Tj[D];  // R^-1 H_c(:, j)
+    for (int b = 0; b < D; ++b) {
+      double v = 0.0;
+      for (int a = 0; a < D; ++a) v += Rinv_[a * D + b] * Hc_[j][a];
+      Tj[b] = v;
+    }
+    double vy = 0.0;
+    for (int a = 0; a < D; ++a) vy += Tj[a] * rt[a];
+    y(cols_[j]) += vy;
+    double* Yj = Yd + cols_[j] * n;
+    for (int i = 0; i <= j; ++i) {  // the upper triangle only (cols_ ascending), see accumulate()
+      double v = 0.0;
+      for (int a = 0; a < D; ++a) v += Hc_[i][a] * Tj[a];
+      Yj[cols_[i]] += v;
+    }
+  }
+}
+
+#undef DKFF_K_CASE
+
+template class GatheredMeasurement<13>;
+template class GatheredMeasurement<7>;
+template class GatheredMeasurement<Eigen::Dynamic>;
+
+}  // namespace core
+}  // namespace dkff_localization
