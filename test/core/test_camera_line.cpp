@@ -59,6 +59,33 @@ TEST(CameraLine, ImageLinePassesThroughTheEndpointProjections) {
   }
 }
 
+TEST(CameraLine, HesseFormIsThatOfThePlueckerMatrixProjection) {
+  // h from the explicit eq 16-18: L = A B^T - B A^T, [l]x = P L P^T, then the Hesse form about (cx, cy).
+  std::mt19937 rng(21);
+  for (const StateIndex& idx : {StateIndex::filter3d(), StateIndex::filter2d()}) {
+    for (int trial = 0; trial < 50; ++trial) {
+      const auto cam = testCamera(0.1);
+      const Vector x = randomState(idx, rng);
+      const Vector3 a = randomPointInView(*cam, x, idx, rng), b = randomPointInView(*cam, x, idx, rng);
+      Vector h;
+      Matrix H;
+      ASSERT_TRUE(CameraLine(cam, a, b).evaluate(x, idx, h, H));
+      const Eigen::Matrix<double, 3, 4> P = cam->projection(x, idx).P;
+      const Eigen::Vector4d A = a.homogeneous(), B = b.homogeneous();
+      const Eigen::Matrix4d L = A * B.transpose() - B * A.transpose();
+      const Matrix3 l_x = P * L * P.transpose();
+      EXPECT_NEAR((l_x + l_x.transpose()).norm(), 0.0, 1e-9 * l_x.norm());  // skew-symmetric
+      Vector3 l(l_x(2, 1), l_x(0, 2), l_x(1, 0));
+      const PinholeIntrinsics k = cam->intrinsics();
+      double m = l(2) + l(0) * k.cx + l(1) * k.cy;
+      if (m > 0.0) l = -l, m = -m;  // rho >= 0
+      const double n = std::hypot(l(0), l(1));
+      EXPECT_NEAR(h(0), -m / n, 1e-9 * (1.0 + std::abs(h(0))));
+      EXPECT_NEAR(h(1), std::atan2(l(1), l(0)), 1e-9);
+    }
+  }
+}
+
 TEST(CameraLine, SwappingTheEndpointsChangesNothing) {
   std::mt19937 rng(17);
   const StateIndex idx = StateIndex::filter3d();

@@ -7,14 +7,6 @@
 
 namespace dkff_localization {
 namespace core {
-namespace {
-
-using Matrix4 = Eigen::Matrix4d;
-
-// l from its skew-symmetric matrix [l]x = [[0, -l3, l2], [l3, 0, -l1], [-l2, l1, 0]].
-Vector3 unskew(const Matrix3& M) { return Vector3(M(2, 1), M(0, 2), M(1, 0)); }
-
-}  // namespace
 
 CameraLine::CameraLine(std::shared_ptr<const CameraProjection> cam, const Vector3& a_map_m,
                        const Vector3& b_map_m)
@@ -30,13 +22,16 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
   // and hence the Jacobian are unchanged by it, so the clip point needs no derivative.
   if (!cam_->clipToFront(pm, a, b)) return false;
 
+  // [l]x = P L P^T (eq 17) with the Pluecker matrix L = A B^T - B A^T (eq 16) of the homogeneous endpoints.
+  // L's factors give P L P^T = (P A)(P B)^T - (P B)(P A)^T = [(P B) x (P A)]x: l from the two endpoint images
+  // and one cross product instead of two 4 x 4 x 3 products (the same l: test_camera_line checks it against
+  // P L P^T itself).
   const Eigen::Vector4d A = a.homogeneous(), B = b.homogeneous();
-  const Matrix4 L = A * B.transpose() - B * A.transpose();  // Pluecker matrix, eq 16
-  const Eigen::Matrix<double, 4, 3> LPt = L * pm.P.transpose();
-  Vector3 l = unskew(pm.P * LPt);  // [l]x = P L P^T, eq 17
+  const Vector3 pa = pm.P * A, pb = pm.P * B;
+  Vector3 l = pb.cross(pa);
 
   // A line through the optical centre projects to a point: l vanishes relative to the endpoint images.
-  const double scale = (pm.P * A).norm() * (pm.P * B).norm();
+  const double scale = pa.norm() * pb.norm();
   const double n = std::hypot(l(0), l(1));
   if (!(n > 1e-12 * scale)) return false;
 
@@ -54,10 +49,15 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
   const double n2 = n * n;
   double check = h(0) + h(1);  // a NaN or infinity among the values written reaches this sum
   for (int j = 0; j < pm.count; ++j) {
-    // d[l]x = dP L P^T + P L dP^T = S - S^T with S = dP L P^T, since L is antisymmetric.
-    // A position column's dP is [0 | t] (camera_projection.h): S = t L P^T's last row, an outer product.
-    const Matrix3 S = j < pm.num_position ? Matrix3(pm.dP[j].col(3) * LPt.row(3)) : Matrix3(pm.dP[j] * LPt);
-    const Vector3 dl = sign * unskew(S - S.transpose());
+    // dl = (dP B) x (P A) + (P B) x (dP A). A position column's dP is [0 | t] (camera_projection.h), so
+    // dP A = dP B = t and dl = t x (P A - P B).
+    Vector3 dl;
+    if (j < pm.num_position) {
+      dl = sign * Vector3(pm.dP[j].col(3)).cross(pa - pb);
+    } else {
+      const Vector3 dpa = pm.dP[j] * A, dpb = pm.dP[j] * B;
+      dl = sign * (dpb.cross(pa) + pb.cross(dpa));
+    }
     const double dm = dl(2) + dl(0) * k.cx + dl(1) * k.cy;
     const double dn = (l(0) * dl(0) + l(1) * dl(1)) / n;
     H(0, pm.column[j]) = (-dm * n + m * dn) / n2;
