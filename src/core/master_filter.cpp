@@ -11,7 +11,7 @@ namespace core {
 
 template <typename MatrixType>
 bool makeSymmetricPositiveDefinite(MatrixType& A, double min_eigenvalue) {
-  if (!A.allFinite()) return false;
+  if (!allFiniteCoeffs(A)) return false;
   A = (0.5 * (A + A.transpose())).eval();
   typename MatrixType::PlainObject L = A;
   constexpr int kFixed = MatrixType::RowsAtCompileTime;
@@ -24,7 +24,7 @@ bool makeSymmetricPositiveDefinite(MatrixType& A, double min_eigenvalue) {
   for (Eigen::Index i = 0; i < lambda.size(); ++i) lambda(i) = std::max(lambda(i), floor);
   A = es.eigenvectors() * lambda.asDiagonal() * es.eigenvectors().transpose();
   A = (0.5 * (A + A.transpose())).eval();
-  return A.allFinite();
+  return allFiniteCoeffs(A);
 }
 
 namespace {
@@ -34,7 +34,7 @@ namespace {
 template <typename MatrixType>
 bool repairKeepingFactor(MatrixType& A, MatrixType& L, bool& have_factor) {
   have_factor = false;
-  if (!A.allFinite()) return false;
+  if (!allFiniteCoeffs(A)) return false;
   const Eigen::Index n = A.rows();
   for (Eigen::Index j = 0; j < n; ++j) {
     for (Eigen::Index i = j + 1; i < n; ++i) A(i, j) = A(j, i) = 0.5 * (A(i, j) + A(j, i));
@@ -89,25 +89,30 @@ void MasterFilter<N>::predictTo(double t_s, const MotionModel& model) {
   model.predict(x_dyn_, dt, F_dyn_, Q_dyn_);
   t_s_ = t_s;
   if (x_dyn_.size() != n_ || F_dyn_.rows() != n_ || F_dyn_.cols() != n_ || Q_dyn_.rows() != n_ ||
-      Q_dyn_.cols() != n_ || !x_dyn_.allFinite() || !F_dyn_.allFinite() || !Q_dyn_.allFinite()) {
+      Q_dyn_.cols() != n_ || !allFiniteCoeffs(x_dyn_) || !allFiniteCoeffs(F_dyn_) || !allFiniteCoeffs(Q_dyn_)) {
     return;  // a model that cannot predict this state: keep the estimate (time advances)
   }
   // M <- F M F^T + Q over F's non-zero entries: F is the identity plus a few couplings. With G = M F^T,
   // G(:, i) = sum_k F(i, k) M(:, k), and F M F^T = G^T F^T, whose column i is sum_k F(i, k) G(k, :)^T; both
   // loops run over contiguous columns (G transposed once in between).
-  nonzero_.clear();
+  // The non-zero entries are compacted without a branch (each entry written, the count advanced by f != 0):
+  // push_back's size update and a data-dependent branch per entry cost more than the products below.
   const double* Fd = F_dyn_.data();
+  if (static_cast<int>(nonzero_.size()) < n_ * n_) nonzero_.resize(static_cast<std::size_t>(n_) * n_);
+  Coupling* nz = nonzero_.data();
+  int count = 0;
   for (int k = 0; k < n_; ++k) {
     for (int i = 0; i < n_; ++i) {
       const double f = Fd[k * n_ + i];
-      if (f != 0.0) nonzero_.push_back(Coupling{i, k, f});
+      nz[count] = Coupling{i, k, f};
+      count += f != 0.0 ? 1 : 0;
     }
   }
   MatrixN G = MatrixN::Zero(n_, n_);
-  for (const Coupling& c : nonzero_) G.col(c.i) += c.f * M_.col(c.k);
+  for (int c = 0; c < count; ++c) G.col(nz[c].i) += nz[c].f * M_.col(nz[c].k);
   const MatrixN Gt = G.transpose();
   MatrixN M = Q_dyn_;
-  for (const Coupling& c : nonzero_) M.col(c.i) += c.f * Gt.col(c.k);
+  for (int c = 0; c < count; ++c) M.col(nz[c].i) += nz[c].f * Gt.col(nz[c].k);
   // The factor of the predicted M is kept for feedback()'s M^-1.
   if (!repairKeepingFactor(M, factor_, factor_valid_)) return;
   m_ = x_dyn_;
@@ -137,7 +142,7 @@ bool MasterFilter<N>::feedback(FeedbackPrior<N>& prior) const {
     MatrixN L, work;
     if (!inverseSpd(M_, prior.M_inv, L, work)) return false;  // symmetric by construction
   }
-  return prior.M_inv.allFinite();
+  return allFiniteCoeffs(prior.M_inv);
 }
 
 template <int N>
@@ -171,11 +176,11 @@ bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContributio
   MatrixN P(n_, n_), work(n_, n_);
   small::inverseFromCholesky<N>(L.data(), n_, P.data(), work.data());  // symmetric by construction
   P = s.asDiagonal() * P * s.asDiagonal();
-  if (!dx.allFinite() || !P.allFinite()) return false;
+  if (!allFiniteCoeffs(dx) || !allFiniteCoeffs(P)) return false;
   x_dyn_ = prior.m;
   x_dyn_ += dx;
   model.normalize(x_dyn_);
-  if (!x_dyn_.allFinite()) return false;
+  if (!allFiniteCoeffs(x_dyn_)) return false;
   m_ = x_dyn_;
   M_ = P;
   factor_valid_ = false;

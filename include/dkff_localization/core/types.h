@@ -52,5 +52,22 @@ inline StateIndex StateIndex::filter2d() {
 /// Wraps an angle to (-pi, pi].
 double wrapAngle(double angle_rad);
 
+/// Whether every coefficient of A is finite: v - v is 0 for a finite v and NaN otherwise, so one sum tests
+/// them all without the per-coefficient early exit of Eigen's allFinite() (which does not vectorize; the
+/// filter tests several 13 x 13 matrices per epoch).
+template <typename Derived>
+bool allFiniteCoeffs(const Eigen::DenseBase<Derived>& A) {
+  const typename Derived::PlainObject& plain = A.derived();
+  const double* v = plain.data();
+  const Eigen::Index size = plain.size();
+  double s[4] = {0.0, 0.0, 0.0, 0.0};  // four independent sums: no chain of dependent additions
+  Eigen::Index i = 0;
+  for (; i + 4 <= size; i += 4) {
+    for (int j = 0; j < 4; ++j) s[j] += v[i + j] - v[i + j];
+  }
+  for (; i < size; ++i) s[0] += v[i] - v[i];
+  return s[0] + s[1] + s[2] + s[3] == 0.0;
+}
+
 }  // namespace core
 }  // namespace dkff_localization
