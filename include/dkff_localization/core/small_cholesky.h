@@ -73,31 +73,30 @@ template <int Fixed = -1>
 inline void inverseFromCholesky(const double* L, int n_runtime, double* inv, double* work) {
   const int n = Fixed > 0 ? Fixed : n_runtime;
   // X = L^-1 (lower triangular) row by row, row i of X stored contiguously at work + i n:
-  // X(i, :) = (e_i - sum_{m < i} L(i, m) X(m, :)) / L(i, i). Within a row the entries are independent
-  // multiply-subtracts, and one reciprocal pivot per row replaces a division per entry.
+  // X(i, :) = (e_i - sum_{m < i} L(i, m) X(m, :)) / L(i, i). The rows are updated over their full length n
+  // (X(m, c) = 0 for c > m): about twice the multiply-adds of the triangle, but loops of a fixed length that
+  // vectorize and unroll, which is faster at n = 13 than the short triangular loops; one reciprocal pivot per
+  // row replaces a division per entry.
   for (int i = 0; i < n; ++i) {
     double* row = work + i * n;
-    for (int c = 0; c < i; ++c) row[c] = 0.0;
-    row[i] = 1.0;
+    for (int c = 0; c < n; ++c) row[c] = c == i ? 1.0 : 0.0;
     for (int m = 0; m < i; ++m) {
       const double l_im = L[m * n + i];
       const double* row_m = work + m * n;
-      for (int c = 0; c <= m; ++c) row[c] -= l_im * row_m[c];
+      for (int c = 0; c < n; ++c) row[c] -= l_im * row_m[c];
     }
     const double inv_pivot = 1.0 / L[i * n + i];
-    for (int c = 0; c <= i; ++c) row[c] *= inv_pivot;
+    for (int c = 0; c < n; ++c) row[c] *= inv_pivot;
   }
-  // inv = X^T X, accumulated over the rows m of X: inv(i, j) += X(m, i) X(m, j) for i, j <= m (lower
-  // triangle, contiguous columns), then mirrored; symmetric by construction.
+  // inv = X^T X, column j = sum over the rows m >= j of X(m, j) X(m, :)^T (X(m, i) = 0 for i > m), full
+  // length again; symmetric up to rounding of identical products in a different order, so mirrored.
   for (int j = 0; j < n; ++j) {
-    for (int i = j; i < n; ++i) inv[j * n + i] = 0.0;
-  }
-  for (int m = 0; m < n; ++m) {
-    const double* row_m = work + m * n;
-    for (int j = 0; j <= m; ++j) {
+    double* col_j = inv + j * n;
+    for (int i = 0; i < n; ++i) col_j[i] = 0.0;
+    for (int m = j; m < n; ++m) {
+      const double* row_m = work + m * n;
       const double x_mj = row_m[j];
-      double* col_j = inv + j * n;
-      for (int i = j; i <= m; ++i) col_j[i] += row_m[i] * x_mj;
+      for (int i = 0; i < n; ++i) col_j[i] += row_m[i] * x_mj;
     }
   }
   for (int j = 0; j < n; ++j) {
