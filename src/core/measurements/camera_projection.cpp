@@ -118,17 +118,18 @@ bool CameraProjection::projectPoint(const ProjectionMatrix& pm, const Vector3& X
   if (!(xh(2) > min_depth_m_)) return false;
   const double inv_w = 1.0 / xh(2);
   uv_px = xh.head<2>() * inv_w;
-  double check = uv_px(0) + uv_px(1);  // a NaN or infinity among the values written reaches this sum
+  Vector2 check = uv_px;  // a NaN or infinity among the values written reaches this sum
   if (J_uv_x) {
     J_uv_x->setZero(2, pm.state_size);
+    double* J = J_uv_x->data();
     for (int k = 0; k < pm.count; ++k) {
       const Vector3 dxh = k < pm.num_position ? Vector3(pm.dP[k].col(3)) : Vector3(pm.dP[k] * X);
       const Vector2 column = (dxh.head<2>() - uv_px * dxh(2)) * inv_w;
-      J_uv_x->col(pm.column[k]) = column;
-      check += column(0) + column(1);
+      Eigen::Map<Vector2>(J + 2 * pm.column[k]) = column;
+      check += column;
     }
   }
-  return std::isfinite(check);
+  return std::isfinite(check(0) + check(1));
 }
 
 bool CameraProjection::clipToFront(const ProjectionMatrix& pm, Vector3& a_map_m, Vector3& b_map_m) const {
