@@ -14,9 +14,10 @@ namespace small {
 
 /// A = L L^T in place: the lower triangle of A (column-major, n x n) becomes L; the strict upper triangle is
 /// not read and is left as it was. False (A partly overwritten) unless every pivot is positive and finite.
-/// Right-looking (outer-product) order: each step scales a column and updates the trailing lower triangle
-/// with independent multiply-subtracts along contiguous columns, so the dependency chain is one pivot per
-/// column (the dot-product order chains j products before each pivot and each entry).
+/// Right-looking (outer-product) order: each step updates the trailing lower triangle with independent
+/// multiply-subtracts along contiguous columns, A(i, c) -= v_i v_c / d for the pivot d and its column v, so
+/// that only one division lies between one pivot and the next; the square root that turns v into L's
+/// column, L(:, j) = v / sqrt(d), is off that chain.
 template <int Fixed = -1>
 inline bool choleskyInPlace(double* A, int n_runtime) {
   const int n = Fixed > 0 ? Fixed : n_runtime;
@@ -24,15 +25,16 @@ inline bool choleskyInPlace(double* A, int n_runtime) {
     double* col_j = A + j * n;
     const double d = col_j[j];
     if (!(d > 0.0) || !std::isfinite(d)) return false;
-    const double l_jj = std::sqrt(d);
-    col_j[j] = l_jj;
-    const double inv = 1.0 / l_jj;
-    for (int i = j + 1; i < n; ++i) col_j[i] *= inv;
-    for (int c = j + 1; c < n; ++c) {  // A(c:, c) -= L(c:, j) L(c, j)
-      const double l_cj = col_j[c];
+    const double inv_d = 1.0 / d;
+    if (!std::isfinite(inv_d)) return false;  // a subnormal pivot
+    for (int c = j + 1; c < n; ++c) {  // A(c:, c) -= v(c:) v_c / d
+      const double f = col_j[c] * inv_d;
       double* col_c = A + c * n;
-      for (int i = c; i < n; ++i) col_c[i] -= col_j[i] * l_cj;
+      for (int i = c; i < n; ++i) col_c[i] -= col_j[i] * f;
     }
+    const double inv_sqrt = std::sqrt(inv_d);
+    col_j[j] = d * inv_sqrt;
+    for (int i = j + 1; i < n; ++i) col_j[i] *= inv_sqrt;
   }
   return true;
 }

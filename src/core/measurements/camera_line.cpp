@@ -32,7 +32,7 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
 
   // A line through the optical centre projects to a point: l vanishes relative to the endpoint images.
   const double scale = pa.norm() * pb.norm();
-  const double n = std::hypot(l(0), l(1));
+  const double n = std::sqrt(l(0) * l(0) + l(1) * l(1));  // far from overflow: hypot would guard, slowly
   if (!(n > 1e-12 * scale)) return false;
 
   // Hesse normal form about the principal point (eq 18): l1 (u - cx) + l2 (v - cy) + m = 0.
