@@ -89,7 +89,8 @@ void MasterFilter<N>::predictTo(double t_s, const MotionModel& model) {
   model.predict(x_dyn_, dt, F_dyn_, Q_dyn_);
   t_s_ = t_s;
   if (x_dyn_.size() != n_ || F_dyn_.rows() != n_ || F_dyn_.cols() != n_ || Q_dyn_.rows() != n_ ||
-      Q_dyn_.cols() != n_ || !allFiniteCoeffs(x_dyn_) || !allFiniteCoeffs(F_dyn_) || !allFiniteCoeffs(Q_dyn_)) {
+      Q_dyn_.cols() != n_ || !allFiniteCoeffs(x_dyn_) || !allFiniteCoeffs(F_dyn_) ||
+      !allFiniteCoeffs(Q_dyn_)) {
     return;  // a model that cannot predict this state: keep the estimate (time advances)
   }
   // M <- F M F^T + Q over F's non-zero entries: F is the identity plus a few couplings. With G = M F^T,
@@ -158,7 +159,7 @@ bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContributio
     info += contributions[i].Y;
     y += contributions[i].y;
   }
-  info = (0.5 * (info + info.transpose())).eval();
+  // Symmetric by construction (M^-1 and each Y_i are mirrored); the factorization reads the lower triangle.
   // Cholesky of the Jacobi-scaled information D^-1/2 A D^-1/2 (unit diagonal): the states have different
   // units, so conditioning is judged after scaling.
   const VectorN d = info.diagonal();

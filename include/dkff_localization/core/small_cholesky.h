@@ -107,8 +107,9 @@ inline void inverseFromCholesky(const double* L, int n_runtime, double* inv, dou
 }
 
 /// psdPseudoInverseQuadratic (consistency_monitor.h) on a k x k symmetric column-major array: x^T A^+ x by a
-/// diagonally pivoted Cholesky factorization that stops at the first pivot below rel_tol * the largest; rank
-/// = the pivots taken. A and x are overwritten. Fixed > 0: k is that constant.
+/// diagonally pivoted elimination (Cholesky without its square roots: q sums t^2 / d over the pivots d) that
+/// stops at the first pivot below rel_tol * the largest; rank = the pivots taken. A and x are
+/// overwritten. Fixed > 0: k is that constant.
 template <int Fixed = -1>
 inline double pivotedQuadratic(double* A, double* x, int k_runtime, double rel_tol, int& rank) {
   const int k = Fixed > 0 ? Fixed : k_runtime;
@@ -126,14 +127,15 @@ inline double pivotedQuadratic(double* A, double* x, int k_runtime, double rel_t
       for (int i = 0; i < k; ++i) std::swap(A[j * k + i], A[p * k + i]);
       std::swap(x[j], x[p]);
     }
-    const double l_jj = std::sqrt(A[j * k + j]);
-    const double t = x[j] / l_jj;
-    q += t * t;
-    double* l = A + j * k;  // column j below the diagonal becomes l = A(:, j) / l_jj
-    for (int i = j + 1; i < k; ++i) l[i] /= l_jj;
-    for (int i = j + 1; i < k; ++i) x[i] -= l[i] * t;
-    for (int c = j + 1; c < k; ++c) {
-      for (int i = j + 1; i < k; ++i) A[c * k + i] -= l[i] * l[c];
+    const double inv_d = 1.0 / A[j * k + j];
+    const double t = x[j];
+    q += t * t * inv_d;
+    const double* v = A + j * k;  // column j below the diagonal: v
+    const double t_d = t * inv_d;
+    for (int i = j + 1; i < k; ++i) x[i] -= v[i] * t_d;
+    for (int c = j + 1; c < k; ++c) {  // the trailing block -= v v^T / d
+      const double f = v[c] * inv_d;
+      for (int i = j + 1; i < k; ++i) A[c * k + i] -= v[i] * f;
     }
     ++rank;
   }
