@@ -18,3 +18,8 @@ target_include_directories(${PROJECT_NAME}_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_LIST_DIR}/../include>)
 target_include_directories(${PROJECT_NAME}_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 set_target_properties(${PROJECT_NAME}_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The core never reads errno: without math-errno, sqrt compiles to the instruction alone (no call on the
+# negative-argument path). NaN and infinity semantics are unchanged (this is not -ffast-math).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(${PROJECT_NAME}_core PRIVATE -fno-math-errno)
+endif()
