@@ -8,6 +8,11 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra -Werror)
+# GCC 12 reports maybe-uninitialized false positives inside Eigen's dynamic storage at -O2 (RelWithDebInfo
+# builds of the tests): those stay warnings; every other warning stays an error.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-error=maybe-uninitialized)
+endif()
 set(DKFF_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 
 find_package(Eigen3 REQUIRED)
