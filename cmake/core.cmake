@@ -21,5 +21,5 @@ set_target_properties(${PROJECT_NAME}_core PROPERTIES POSITION_INDEPENDENT_CODE 
 # The core never reads errno: without math-errno, sqrt compiles to the instruction alone (no call on the
 # negative-argument path). NaN and infinity semantics are unchanged (this is not -ffast-math).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(${PROJECT_NAME}_core PRIVATE -fno-math-errno)
+  target_compile_options(${PROJECT_NAME}_core PRIVATE -fno-math-errno -fno-semantic-interposition)
 endif()

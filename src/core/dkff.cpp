@@ -49,22 +49,17 @@ struct Epoch {
 
 // Measurement checks that do not need the state (the fusion checks the rest and counts it).
 bool usable(const Measurement& m) {
-  const int d = static_cast<int>(m.z.size());
+  const Eigen::Index d = m.z.size();
   if (d == 0 || m.candidates.empty() || m.R.rows() != d || m.R.cols() != d) return false;
-  const double* z = m.z.data();
+  if (!allFiniteCoeffs(m.z) || !allFiniteCoeffs(m.R)) return false;
   const double* R = m.R.data();
-  // v - v is 0 for a finite v and NaN otherwise: one sum tests every value without a branch per value.
-  double not_finite = 0.0;
-  for (int i = 0; i < d; ++i) not_finite += z[i] - z[i];
-  for (int i = 0; i < d * d; ++i) not_finite += R[i] - R[i];
-  if (!(not_finite == 0.0)) return false;
   double scale = 0.0;  // the largest diagonal entry, which is the largest entry of a PD matrix
-  for (int i = 0; i < d; ++i) {
+  for (Eigen::Index i = 0; i < d; ++i) {
     if (!(R[i * d + i] > 0.0)) return false;
     scale = std::max(scale, R[i * d + i]);
   }
-  for (int i = 0; i < d; ++i) {
-    for (int j = 0; j < i; ++j) {
+  for (Eigen::Index i = 1; i < d; ++i) {
+    for (Eigen::Index j = 0; j < i; ++j) {
       if (std::abs(R[j * d + i] - R[i * d + j]) > 1e-9 * scale) return false;  // not symmetric
     }
   }

@@ -19,9 +19,7 @@ class Engine : public FusionEngine {
 
   int addLocalFilter(const LocalFilterConfig& config) override {
     filters_.emplace_back(config, n_);
-    LocalContribution<N> c;
-    c.Y.setZero(n_, n_), c.y.setZero(n_);
-    contributions_.push_back(c);
+    contributions_.emplace_back();
     return static_cast<int>(filters_.size()) - 1;
   }
   int numLocalFilters() const override { return static_cast<int>(filters_.size()); }

@@ -94,7 +94,8 @@ bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, cons
   }
   if (!inverseSpdSmall<D>(R_, Rinv_)) return false;
   // The non-zero columns (a NaN counts as non-zero, and the check below sees it). A branch-free compaction
-  // (every column written, k advanced by the test) measured 5 % slower per epoch: the branches predict well.
+  // (every column written, k advanced by the test) measured 5 % slower per epoch, and an SSE2 one the same:
+  // the branches predict well.
   const double* Hd = H.data();
   int k = 0;
   for (int c = 0; c < n; ++c) {
@@ -195,6 +196,22 @@ bool GatheredMeasurement<N>::mahalanobisFixed(const MatrixN& M, double& d2) cons
   const int k = K > 0 ? K : k_;
   const int n = N != Eigen::Dynamic ? N : static_cast<int>(M.rows());
   const double* Md = M.data();
+  if constexpr (D == 2) {
+    // The two rows of H_c as the two lanes of a packet: t_j = H_c M_cc(:, j) and S(:, 0) += t_j H_c(0, j)
+    // are packed multiply-adds (the scalar form of the loop below does not vectorize).
+    using Pair = Eigen::Vector2d;
+    Pair s0 = Eigen::Map<const Pair>(R_);  // S(:, 0), lower triangle
+    double s11 = R_[3];
+    for (int j = 0; j < k; ++j) {
+      const double* Mj = Md + cols_[j] * n;
+      Pair t = Eigen::Map<const Pair>(Hc_[0]) * Mj[cols_[0]];
+      for (int i = 1; i < k; ++i) t += Eigen::Map<const Pair>(Hc_[i]) * Mj[cols_[i]];
+      s0 += t * Hc_[j][0];
+      s11 += t(1) * Hc_[j][1];
+    }
+    double S[4] = {s0(0), s0(1), s0(1), s11};
+    return inverseQuadratic<2>(S, r_, d2);
+  }
   double S[D * D];  // H_c M_cc H_c^T + R, lower triangle
   for (int b = 0; b < D; ++b) {
     for (int a = b; a < D; ++a) S[b * D + a] = R_[b * D + a];
@@ -211,7 +228,6 @@ bool GatheredMeasurement<N>::mahalanobisFixed(const MatrixN& M, double& d2) cons
       for (int a = b; a < D; ++a) S[b * D + a] += t[a] * Hc_[j][b];
     }
   }
-  if constexpr (D == 2) S[2] = S[1];  // the closed form reads the full 2 x 2
   return inverseQuadratic<D>(S, r_, d2);
 }
 
@@ -242,6 +258,19 @@ void GatheredMeasurement<N>::accumulateFixed(const VectorN& dx, MatrixN& Y, Vect
   const int k = K > 0 ? K : k_;
   const int n = N != Eigen::Dynamic ? N : static_cast<int>(Y.rows());
   double* Yd = Y.data();
+  if constexpr (D == 2) {  // packed over the two rows of H_c, as in mahalanobisFixed
+    using Pair = Eigen::Vector2d;
+    Pair rt = Eigen::Map<const Pair>(r_);  // r + H_c dx_c
+    for (int j = 0; j < k; ++j) rt += Eigen::Map<const Pair>(Hc_[j]) * dx(cols_[j]);
+    const Pair Rinv0 = Eigen::Map<const Pair>(Rinv_), Rinv1 = Eigen::Map<const Pair>(Rinv_ + 2);
+    for (int j = 0; j < k; ++j) {
+      const Pair Tj = Rinv0 * Hc_[j][0] + Rinv1 * Hc_[j][1];  // R^-1 H_c(:, j) (R^-1 symmetric)
+      y(cols_[j]) += Tj.dot(rt);
+      double* Yj = Yd + cols_[j] * n;
+      for (int i = 0; i <= j; ++i) Yj[cols_[i]] += Hc_[i][0] * Tj(0) + Hc_[i][1] * Tj(1);
+    }
+    return;
+  }
   double rt[D];  // r + H_c dx_c: the linearization point's innovation (iterated EKF)
   for (int a = 0; a < D; ++a) rt[a] = r_[a];
   for (int j = 0; j < k; ++j) {

@@ -34,9 +34,9 @@ LocalFilter<N>::LocalFilter(const LocalFilterConfig& config, int state_size)
       consistency_gate_(config.consistency_probability),
       monitor_(ConsistencyMonitor::Config{config.fault_exclusion, config.exclusion_time_s,
                                           config.readmission_time_s, config.nis_window_s}) {
-  Y_.setZero(state_size, state_size), Y_next_.setZero(state_size, state_size);
+  Y_[0].setZero(state_size, state_size), Y_[1].setZero(state_size, state_size);
+  Y_next_.setZero(state_size, state_size);
   y_.setZero(state_size), y_next_.setZero(state_size), dx_.setZero(state_size), dx_next_.setZero(state_size);
-  support_Y_.setZero(state_size, state_size);
 }
 
 template <int N>
@@ -95,7 +95,8 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
                             const std::vector<const Measurement*>& measurements, LocalContribution<N>& out) {
   const StateIndex& idx = model.index();
   accepted_.clear();
-  Y_.setZero(state_size_, state_size_);
+  MatrixN& Y = Y_[work_];  // the other buffer holds the support information
+  Y.setZero(state_size_, state_size_);
   y_.setZero(state_size_);
   dx_.setZero(state_size_);
   double r_Rinv_r = 0.0;
@@ -144,7 +145,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
       }
       chosen = m->candidates[a.index].get();
     }
-    if (!accumulate(*m, *chosen, idx, prior.m_dynamic, prior.M, dx_, reuse, Y_, y_, r_Rinv_r)) {
+    if (!accumulate(*m, *chosen, idx, prior.m_dynamic, prior.M, dx_, reuse, Y, y_, r_Rinv_r)) {
       ++stats_.rejected_invalid;
       continue;
     }
@@ -164,12 +165,12 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
 
   // Local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20), on the observed states only; dx = P_i y
   // is needed only to relinearize.
-  symmetrizeFromUpper(Y_);
+  symmetrizeFromUpper(Y);
   const bool iterate = config_.max_iterations > 1;
   double y_P_y = 0.0, consistency = 0.0;
   int dof = 0;
   bool have_consistency = false;  // from the same factorization, when no iteration changes Y and y
-  if (!posterior(prior, Y_, y_, iterate, y_P_y, dx_, iterate ? nullptr : &consistency, &dof,
+  if (!posterior(prior, Y, y_, iterate, y_P_y, dx_, iterate ? nullptr : &consistency, &dof,
                  have_consistency)) {
     stats_.rejected_invalid += accepted_.size();
     return false;
@@ -197,12 +198,12 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
     bool unused_flag = false;
     if (!posterior(prior, Y_next_, y_next_, true, unused_q, dx_next_, nullptr, nullptr, unused_flag)) break;
     const double change = (dx_next_ - dx_).norm();
-    Y_.swap(Y_next_), y_.swap(y_next_), dx_.swap(dx_next_);
+    Y.swap(Y_next_), y_.swap(y_next_), dx_.swap(dx_next_);
     if (change <= 1e-10 * (1.0 + dx_.norm())) break;
   }
 
   // Fault detection: x_i - m against N(0, M - P_i), in information form.
-  if (!have_consistency) consistency = observedLocalMasterStatistic<N>(Y_, y_, prior.M, dof);
+  if (!have_consistency) consistency = observedLocalMasterStatistic<N>(Y, y_, prior.M, dof);
   stats_.nis = nis;
   monitor_.addNis(prior.t_s, nis, dof_nis);
   stats_.nis_average = monitor_.nisAverage();
@@ -217,9 +218,11 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
     return false;
   }
   stats_.used += accepted_.size();
-  out.Y = Y_;  // symmetric (symmetrizeFromUpper)
-  out.y = y_;
-  if (consistent) has_support_ = true, support_time_s_ = prior.t_s, support_Y_ = out.Y;
+  out.Y = &Y;  // symmetric (symmetrizeFromUpper)
+  out.y = &y_;
+  // A consistent contribution becomes the support information: the buffers swap roles (no copy), and the
+  // next update writes into the other one (out stays valid until then).
+  if (consistent) has_support_ = true, support_time_s_ = prior.t_s, work_ = 1 - work_;
   return true;
 }
 
@@ -294,7 +297,7 @@ void LocalFilter<N>::snapshot(Snapshot& out) const {
   out.timers = monitor_.timers();
   out.has_support = has_support_;
   out.support_time_s = support_time_s_;
-  out.support_information = support_Y_;
+  out.support_information = Y_[1 - work_];
 }
 
 template <int N>
@@ -303,7 +306,7 @@ void LocalFilter<N>::restore(const Snapshot& s, double t_s) {
   has_support_ = s.has_support;
   support_time_s_ = s.support_time_s;
   if (s.support_information.rows() == state_size_ && s.support_information.cols() == state_size_) {
-    support_Y_ = s.support_information;
+    Y_[1 - work_] = s.support_information;
   }
   monitor_.rewind(s.timers, t_s);
   stats_.nis_average = monitor_.nisAverage();

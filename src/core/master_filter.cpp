@@ -156,8 +156,8 @@ bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContributio
   MatrixN info = prior.M_inv;
   VectorN y = VectorN::Zero(n_);
   for (int i = 0; i < n; ++i) {
-    info += contributions[i].Y;
-    y += contributions[i].y;
+    info += *contributions[i].Y;
+    y += *contributions[i].y;
   }
   // Symmetric by construction (M^-1 and each Y_i are mirrored); the factorization reads the lower triangle.
   // Cholesky of the Jacobi-scaled information D^-1/2 A D^-1/2 (unit diagonal): the states have different

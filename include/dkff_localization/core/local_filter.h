@@ -35,9 +35,10 @@ struct FeedbackPrior {
 /// What a local filter hands to the master at an epoch: its information increments. With P_i^-1 = M^-1 + Y
 /// and x_i = m + P_i y, eq 21 becomes P^-1 = M^-1 + sum Y_i, x = m + P sum y_i (MasterFilter::fuse).
 template <int N>
+/// Both point into the local filter's own storage and stay valid until its next update (no copy per epoch).
 struct LocalContribution {
-  Eigen::Matrix<double, N, N> Y;  ///< sum H^T R^-1 H at the final linearization point
-  Eigen::Matrix<double, N, 1> y;  ///< sum H^T R^-1 (z - h(x_lin) + H (x_lin - m))
+  const Eigen::Matrix<double, N, N>* Y = nullptr;  ///< sum H^T R^-1 H at the final linearization point
+  const Eigen::Matrix<double, N, 1>* y = nullptr;  ///< sum H^T R^-1 (z - h(x_lin) + H (x_lin - m))
 };
 
 /// The fusion-time state of a local filter that re-filtering restores.
@@ -84,7 +85,7 @@ class LocalFilter {
   /// Y of the last update this filter contributed to the master, and when (for the support test).
   bool hasSupport() const { return has_support_; }
   double supportTime() const { return support_time_s_; }
-  const MatrixN& supportInformation() const { return support_Y_; }
+  const MatrixN& supportInformation() const { return Y_[1 - work_]; }
 
  private:
   struct Workspace {  // per measurement dimension, so that nothing reallocates in steady state
@@ -135,14 +136,15 @@ class LocalFilter {
   std::vector<Accepted> accepted_;
   std::vector<CandidateScore> scores_;
   Vector x_lin_;
-  MatrixN Y_, Y_next_;
+  MatrixN Y_[2];  // Y_[work_]: the update's information; Y_[1 - work_]: the support information
+  int work_ = 0;
+  MatrixN Y_next_;
   VectorN y_, y_next_, dx_, dx_next_;
   Eigen::LLT<MatrixN> info_llt_;  // fallback of the posterior for state sizes observedPosterior does not take
   GatheredMeasurement<N> gathered_;  // the measurement last evaluated (score() -> accumulate() reuse)
   bool gathered_ready_ = false;
   bool has_support_ = false;
   double support_time_s_ = 0.0;
-  MatrixN support_Y_;
 };
 
 }  // namespace core
