@@ -26,6 +26,8 @@ std::string DkffConfig::validate() const {
 namespace {
 
 struct Entry {
+  Entry(double t, std::uint64_t s, int f, Measurement&& measurement)
+      : t_s(t), seq(s), filter(f), m(std::move(measurement)) {}
   double t_s;
   std::uint64_t seq;  // arrival order, breaks ties between equal stamps
   int filter;
@@ -47,22 +49,37 @@ struct Epoch {
   Saved after;
 };
 
+// The checks of z and R, with d a compile-time constant where it is small (the loops unroll: this runs for
+// every arriving measurement): finite values, a positive diagonal, and symmetry to 1e-9 of the largest
+// diagonal entry (the largest entry of a PD matrix).
+template <int D>
+bool usableNoise(const double* z, const double* R, int d_rt) {
+  const int d = D > 0 ? D : d_rt;
+  if (!allFiniteValues<D>(z, d) || !allFiniteValues<D * D>(R, d * d)) return false;
+  double scale = 0.0;
+  for (int i = 0; i < d; ++i) {
+    if (!(R[i * d + i] > 0.0)) return false;
+    scale = std::max(scale, R[i * d + i]);
+  }
+  for (int i = 1; i < d; ++i) {
+    for (int j = 0; j < i; ++j) {
+      if (std::abs(R[j * d + i] - R[i * d + j]) > 1e-9 * scale) return false;  // not symmetric
+    }
+  }
+  return true;
+}
+
 // Measurement checks that do not need the state (the fusion checks the rest and counts it).
 bool usable(const Measurement& m) {
   const Eigen::Index d = m.z.size();
   if (d == 0 || m.candidates.empty() || m.R.rows() != d || m.R.cols() != d) return false;
-  if (!allFiniteCoeffs(m.z) || !allFiniteCoeffs(m.R)) return false;
-  const double* R = m.R.data();
-  double scale = 0.0;  // the largest diagonal entry, which is the largest entry of a PD matrix
-  for (Eigen::Index i = 0; i < d; ++i) {
-    if (!(R[i * d + i] > 0.0)) return false;
-    scale = std::max(scale, R[i * d + i]);
-  }
-  for (Eigen::Index i = 1; i < d; ++i) {
-    for (Eigen::Index j = 0; j < i; ++j) {
-      if (std::abs(R[j * d + i] - R[i * d + j]) > 1e-9 * scale) return false;  // not symmetric
-    }
-  }
+  const double *z = m.z.data(), *R = m.R.data();
+  const int di = static_cast<int>(d);
+  const bool noise_ok = d == 1   ? usableNoise<1>(z, R, di)
+                        : d == 2 ? usableNoise<2>(z, R, di)
+                        : d == 3 ? usableNoise<3>(z, R, di)
+                                 : usableNoise<0>(z, R, di);
+  if (!noise_ok) return false;
   for (const auto& c : m.candidates) {
     if (c == nullptr || c->dimension() != d) return false;
   }
@@ -132,10 +149,10 @@ struct Dkff::Impl {
     }
     const double t_entry = std::max(t_s, base.t_s);
     if (pending.empty() || !(t_entry < pending.back().t_s)) {
-      // In order (the common case): appended, m's buffers moved (not copied).
-      pending.push_back(Entry{t_entry, next_seq++, id, std::move(m)});
+      // In order (the common case): appended in place, m's buffers moved (not copied, no temporary Entry).
+      pending.emplace_back(t_entry, next_seq++, id, std::move(m));
     } else {
-      Entry e{t_entry, next_seq++, id, std::move(m)};
+      Entry e(t_entry, next_seq++, id, std::move(m));
       pending.insert(std::upper_bound(pending.begin(), pending.end(), e, earlier), std::move(e));
     }
     return true;

@@ -106,10 +106,11 @@ bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, cons
     for (int a = 0; a < D; ++a) Hc_[k][a] = hc[a];
     cols_[k++] = c;
   }
-  // A NaN or infinity anywhere in H, r or R^-1 reaches this sum.
+  // A NaN or infinity anywhere in H, r or R^-1 makes this sum NaN (v - v, as allFiniteValues: large finite
+  // values cannot overflow it).
   double check = 0.0;
   for (int j = 0; j < k; ++j) {
-    for (int a = 0; a < D; ++a) check += Hc_[j][a];
+    for (int a = 0; a < D; ++a) check += Hc_[j][a] - Hc_[j][a];
   }
   k_ = k;
   double rr = 0.0;
@@ -119,9 +120,9 @@ bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, cons
     for (int a = 0; a < D; ++a) v += Rinv_[b * D + a] * r_[a];
     rr += r_[b] * v;
   }
-  for (int i = 0; i < D * D; ++i) check += Rinv_[i];
+  for (int i = 0; i < D * D; ++i) check += Rinv_[i] - Rinv_[i];
   r_Rinv_r_ = rr;
-  return std::isfinite(check + rr);
+  return check == 0.0 && std::isfinite(rr);
 }
 
 template <int N>

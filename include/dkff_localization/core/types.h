@@ -52,14 +52,12 @@ inline StateIndex StateIndex::filter2d() {
 /// Wraps an angle to (-pi, pi].
 double wrapAngle(double angle_rad);
 
-/// Whether every coefficient of A is finite: v - v is 0 for a finite v and NaN otherwise, so one sum tests
-/// them all without the per-coefficient early exit of Eigen's allFinite() (which does not vectorize; the
-/// filter tests several 13 x 13 matrices per epoch).
-template <typename Derived>
-bool allFiniteCoeffs(const Eigen::DenseBase<Derived>& A) {
-  const typename Derived::PlainObject& plain = A.derived();
-  const double* v = plain.data();
-  const Eigen::Index size = plain.size();
+/// Whether the values v[0, size) are all finite: v - v is 0 for a finite v and NaN otherwise, so one sum
+/// tests them all without a branch per value. Size > 0 makes the size a compile-time constant (the loop
+/// unrolls; size_rt is then ignored).
+template <int Size = 0>
+bool allFiniteValues(const double* v, Eigen::Index size_rt) {
+  const Eigen::Index size = Size > 0 ? Size : size_rt;
   double s[4] = {0.0, 0.0, 0.0, 0.0};  // four independent sums: no chain of dependent additions
   Eigen::Index i = 0;
   for (; i + 4 <= size; i += 4) {
@@ -67,6 +65,14 @@ bool allFiniteCoeffs(const Eigen::DenseBase<Derived>& A) {
   }
   for (; i < size; ++i) s[0] += v[i] - v[i];
   return s[0] + s[1] + s[2] + s[3] == 0.0;
+}
+
+/// Whether every coefficient of A is finite (allFiniteValues; Eigen's allFinite() exits early per
+/// coefficient and does not vectorize, and the filter tests several 13 x 13 matrices per epoch).
+template <typename Derived>
+bool allFiniteCoeffs(const Eigen::DenseBase<Derived>& A) {
+  const typename Derived::PlainObject& plain = A.derived();
+  return allFiniteValues(plain.data(), plain.size());
 }
 
 }  // namespace core

@@ -47,7 +47,8 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
 
   H.setZero(2, idx.size);
   const double n2 = n * n;
-  double check = h(0) + h(1);  // a NaN or infinity among the values written reaches this sum
+  // A NaN or infinity among the values written makes this sum NaN (v - v: finite values cannot overflow it).
+  double check = (h(0) - h(0)) + (h(1) - h(1));
   for (int j = 0; j < pm.count; ++j) {
     // dl = (dP B) x (P A) + (P B) x (dP A). A position column's dP is [0 | t] (camera_projection.h), so
     // dP A = dP B = t and dl = t x (P A - P B).
@@ -62,9 +63,9 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
     const double dn = (l(0) * dl(0) + l(1) * dl(1)) / n;
     H(0, pm.column[j]) = (-dm * n + m * dn) / n2;
     H(1, pm.column[j]) = (l(0) * dl(1) - l(1) * dl(0)) / n2;
-    check += H(0, pm.column[j]) + H(1, pm.column[j]);
+    check += (H(0, pm.column[j]) - H(0, pm.column[j])) + (H(1, pm.column[j]) - H(1, pm.column[j]));
   }
-  return std::isfinite(check);
+  return check == 0.0;
 }
 
 void CameraLine::residualInto(const Vector& z, const Vector& h, Vector& r) const {

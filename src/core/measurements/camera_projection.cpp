@@ -118,7 +118,8 @@ bool CameraProjection::projectPoint(const ProjectionMatrix& pm, const Vector3& X
   if (!(xh(2) > min_depth_m_)) return false;
   const double inv_w = 1.0 / xh(2);
   uv_px = xh.head<2>() * inv_w;
-  Vector2 check = uv_px;  // a NaN or infinity among the values written reaches this sum
+  // A NaN or infinity among the values written makes this sum NaN (v - v: finite values cannot overflow it).
+  Vector2 check = uv_px - uv_px;
   if (J_uv_x) {
     J_uv_x->setZero(2, pm.state_size);
     double* J = J_uv_x->data();
@@ -126,10 +127,10 @@ bool CameraProjection::projectPoint(const ProjectionMatrix& pm, const Vector3& X
       const Vector3 dxh = k < pm.num_position ? Vector3(pm.dP[k].col(3)) : Vector3(pm.dP[k] * X);
       const Vector2 column = (dxh.head<2>() - uv_px * dxh(2)) * inv_w;
       Eigen::Map<Vector2>(J + 2 * pm.column[k]) = column;
-      check += column;
+      check += column - column;
     }
   }
-  return std::isfinite(check(0) + check(1));
+  return check(0) + check(1) == 0.0;
 }
 
 bool CameraProjection::clipToFront(const ProjectionMatrix& pm, Vector3& a_map_m, Vector3& b_map_m) const {
