@@ -19,7 +19,21 @@ target_include_directories(${PROJECT_NAME}_core PUBLIC
 target_include_directories(${PROJECT_NAME}_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
 set_target_properties(${PROJECT_NAME}_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # The core never reads errno: without math-errno, sqrt compiles to the instruction alone (no call on the
-# negative-argument path). NaN and infinity semantics are unchanged (this is not -ffast-math).
+# negative-argument path). NaN and infinity semantics are unchanged (this is not -ffast-math). Without
+# semantic interposition the library's own calls to its exported functions may be inlined.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(${PROJECT_NAME}_core PRIVATE -fno-math-errno -fno-semantic-interposition)
+endif()
+# Link-time optimization of the core in Release builds: the epoch crosses many small translation units
+# (local filter -> gathered measurement -> models), and inlining across them takes about 5 % off it
+# (docs/PERFORMANCE.md). Off with -DDKFF_CORE_LTO=OFF, and wherever the toolchain does not support it.
+option(DKFF_CORE_LTO "Link-time optimization of the estimation core in Release builds" ON)
+if(DKFF_CORE_LTO)
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT DKFF_CORE_IPO_SUPPORTED OUTPUT DKFF_CORE_IPO_OUTPUT LANGUAGES CXX)
+  if(DKFF_CORE_IPO_SUPPORTED)
+    set_target_properties(${PROJECT_NAME}_core PROPERTIES INTERPROCEDURAL_OPTIMIZATION_RELEASE ON)
+  else()
+    message(STATUS "dkff_localization: no link-time optimization of the core (${DKFF_CORE_IPO_OUTPUT})")
+  endif()
 endif()
