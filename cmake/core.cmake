@@ -24,16 +24,3 @@ set_target_properties(${PROJECT_NAME}_core PROPERTIES POSITION_INDEPENDENT_CODE 
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(${PROJECT_NAME}_core PRIVATE -fno-math-errno -fno-semantic-interposition)
 endif()
-# Link-time optimization of the core in Release builds: the epoch crosses many small translation units
-# (local filter -> gathered measurement -> models), and inlining across them takes about 5 % off it
-# (docs/PERFORMANCE.md). Off with -DDKFF_CORE_LTO=OFF, and wherever the toolchain does not support it.
-option(DKFF_CORE_LTO "Link-time optimization of the estimation core in Release builds" ON)
-if(DKFF_CORE_LTO)
-  include(CheckIPOSupported)
-  check_ipo_supported(RESULT DKFF_CORE_IPO_SUPPORTED OUTPUT DKFF_CORE_IPO_OUTPUT LANGUAGES CXX)
-  if(DKFF_CORE_IPO_SUPPORTED)
-    set_target_properties(${PROJECT_NAME}_core PROPERTIES INTERPROCEDURAL_OPTIMIZATION_RELEASE ON)
-  else()
-    message(STATUS "dkff_localization: no link-time optimization of the core (${DKFF_CORE_IPO_OUTPUT})")
-  endif()
-endif()
