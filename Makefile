@@ -54,7 +54,7 @@ colcon-check: setup
 
 # Every core benchmark once, then the fusion epochs as the figures in docs/PERFORMANCE.md are read: 15
 # repetitions of 0.1 s, mean / median / stddev / cv of thread CPU time (the machine's load makes single runs
-# jump by 10-20 %).
+# jump by 10-40 %).
 CORE_BENCHMARK := $(WS)/devel/lib/dkff_localization/dkff_core_benchmark
 benchmark: build
 	$(CATKIN_MAKE) dkff_core_benchmark

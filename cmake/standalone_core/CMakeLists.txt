@@ -14,7 +14,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options(-Wno-error=maybe-uninitialized)
 endif()
 set(DKFF_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
-# A shared core as in the catkin and colcon builds (and its link-time optimization runs once, not per test).
+# A shared core, as in the catkin and colcon builds (the benchmark then measures what the package installs).
 set(BUILD_SHARED_LIBS ON)
 
 find_package(Eigen3 REQUIRED)

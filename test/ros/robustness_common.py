@@ -168,6 +168,19 @@ def executable(package, name):
     return found[0]
 
 
+def stop(process, timeout_s=10.0):
+    """Ends a process this test started: SIGTERM, and SIGKILL when it has not exited within timeout_s (a
+    rospy node can take longer than that to shut down on a loaded machine; cleanup must not fail the test)."""
+    if process.poll() is not None:
+        return
+    process.terminate()
+    try:
+        process.wait(timeout_s)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+
+
 def rosrun(*args, **kwargs):
     """Starts an executable of dkff_localization with arguments, or `rosrun <package> <name> ...`; returns the
     Popen (stdout and stderr together, text)."""

@@ -8,7 +8,7 @@ import unittest
 import rospy
 import rostest
 
-from robustness_common import Monitor, node_alive, node_pid, rosrun, wait_for
+from robustness_common import Monitor, node_alive, node_pid, rosrun, stop, wait_for
 
 MANAGER = "dkff_localization_manager"
 NODELET = "dkff_localization"
@@ -25,9 +25,8 @@ class NodeletReload(unittest.TestCase):
 
     @classmethod
     def tearDownClass(cls):
-        if cls.loader is not None and cls.loader.poll() is None:
-            cls.loader.terminate()
-            cls.loader.wait(10)
+        if cls.loader is not None:
+            stop(cls.loader)
 
     def load(self):
         self.__class__.loader = rosrun("rosrun", "nodelet", "nodelet", "load", "dkff_localization/LocalizationNodelet",
@@ -46,8 +45,7 @@ class NodeletReload(unittest.TestCase):
             try:  # the loader of the unloaded nodelet has nothing left to do
                 self.loader.wait(30)
             except subprocess.TimeoutExpired:
-                self.loader.terminate()
-                self.loader.wait(10)
+                stop(self.loader)
             n = self.monitor.odometry_count()
             rospy.sleep(2.0)
             self.assertLessEqual(self.monitor.odometry_count(), n + 1, "still publishing after the unload")

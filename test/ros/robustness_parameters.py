@@ -13,7 +13,7 @@ import rospy
 import rostest
 from rosgraph_msgs.msg import Log
 
-from robustness_common import node_alive, rosrun, wait_for
+from robustness_common import node_alive, rosrun, stop, wait_for
 
 CONFIG = rospkg.RosPack().get_path("dkff_localization") + "/config/"
 
@@ -82,11 +82,9 @@ class Parameters(unittest.TestCase):
             self.assertIsNone(manager.poll(), "the manager died")
             self.assertTrue(node_alive("/param_manager"))
             self.assertTrue(rosgraph.Master("/x").lookupNode("/param_manager"))
-            loader.terminate()
-            loader.wait(20)
+            stop(loader, 20.0)
         finally:
-            manager.terminate()
-            manager.wait(20)
+            stop(manager, 20.0)
 
 
 if __name__ == "__main__":

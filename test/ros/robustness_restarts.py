@@ -10,7 +10,7 @@ import rospkg
 import rospy
 import rostest
 
-from robustness_common import Monitor, node_alive, rosrun, wait_for
+from robustness_common import Monitor, node_alive, rosrun, stop, wait_for
 
 MAP_FILE = rospkg.RosPack().get_path("dkff_localization") + "/maps/demo_town.osm"
 MAP_ARGS = ["_map_file:=" + MAP_FILE, "_origin_latitude:=49.02", "_origin_longitude:=8.43"]
@@ -29,9 +29,7 @@ class Restarts(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         for p in cls.processes:
-            if p.poll() is None:
-                p.terminate()
-                p.wait(10)
+            stop(p)
 
     def start(self, *args):
         p = rosrun(*args)
@@ -59,8 +57,7 @@ class Restarts(unittest.TestCase):
         self.assertTrue(ok, "map-based inputs not used after the map server started: %s" % self.used())
         self.check_harmless("map server started late")
 
-        server.terminate()
-        server.wait(20)
+        stop(server, 20.0)
         t0 = time.time()
         before = self.used()
         self.assertTrue(wait_for(lambda: all(self.used()[n] > before[n] + 10 for n in MAP_INPUTS), 60.0, 0.2),

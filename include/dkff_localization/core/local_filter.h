@@ -33,9 +33,9 @@ struct FeedbackPrior {
 };
 
 /// What a local filter hands to the master at an epoch: its information increments. With P_i^-1 = M^-1 + Y
-/// and x_i = m + P_i y, eq 21 becomes P^-1 = M^-1 + sum Y_i, x = m + P sum y_i (MasterFilter::fuse).
+/// and x_i = m + P_i y, eq 21 becomes P^-1 = M^-1 + sum Y_i, x = m + P sum y_i (MasterFilter::fuse). Both
+/// point into the local filter's own storage and stay valid until its next update (no copy per epoch).
 template <int N>
-/// Both point into the local filter's own storage and stay valid until its next update (no copy per epoch).
 struct LocalContribution {
   const Eigen::Matrix<double, N, N>* Y = nullptr;  ///< sum H^T R^-1 H at the final linearization point
   const Eigen::Matrix<double, N, 1>* y = nullptr;  ///< sum H^T R^-1 (z - h(x_lin) + H (x_lin - m))
