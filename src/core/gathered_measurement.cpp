@@ -58,6 +58,16 @@ bool inverseQuadratic(double* A, const double* v, double& q) {
   return true;
 }
 
+// The set of the columns c[0, k) as a bit mask; 0 (no key) when one is >= 64.
+std::uint64_t columnMask(const int* c, int k) {
+  std::uint64_t mask = 0;
+  for (int j = 0; j < k; ++j) {
+    if (c[j] >= 64) return 0;
+    mask |= std::uint64_t{1} << c[j];
+  }
+  return mask;
+}
+
 }  // namespace
 
 template <int N>
@@ -86,16 +96,35 @@ bool GatheredMeasurement<N>::prepare(const Matrix& H, const Matrix& R, const Vec
 
 template <int N>
 template <int D>
-bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, const Vector& r) {
-  const int n = static_cast<int>(H.cols());
+bool GatheredMeasurement<N>::prepareNoise(const Matrix& R, const double* r) {
   const double* Rd = R.data();
   for (int j = 0; j < D; ++j) {
     for (int i = 0; i < D; ++i) R_[j * D + i] = 0.5 * (Rd[j * D + i] + Rd[i * D + j]);
   }
   if (!inverseSpdSmall<D>(R_, Rinv_)) return false;
+  double rr = 0.0;
+  for (int a = 0; a < D; ++a) r_[a] = r[a];
+  for (int b = 0; b < D; ++b) {
+    double v = 0.0;
+    for (int a = 0; a < D; ++a) v += Rinv_[b * D + a] * r_[a];
+    rr += r_[b] * v;
+  }
+  // A NaN or infinity anywhere in R^-1 makes this sum NaN (v - v, as allFiniteValues: large finite values
+  // cannot overflow it); a non-finite r makes rr so.
+  double check = 0.0;
+  for (int i = 0; i < D * D; ++i) check += Rinv_[i] - Rinv_[i];
+  r_Rinv_r_ = rr;
+  return check == 0.0 && std::isfinite(rr);
+}
+
+template <int N>
+template <int D>
+bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, const Vector& r) {
+  if (!prepareNoise<D>(R, r.data())) return false;
   // The non-zero columns (a NaN counts as non-zero, and the check below sees it). A branch-free compaction
   // (every column written, k advanced by the test) measured 5 % slower per epoch, and an SSE2 one the same:
   // the branches predict well.
+  const int n = static_cast<int>(H.cols());
   const double* Hd = H.data();
   int k = 0;
   for (int c = 0; c < n; ++c) {
@@ -106,23 +135,64 @@ bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, cons
     for (int a = 0; a < D; ++a) Hc_[k][a] = hc[a];
     cols_[k++] = c;
   }
-  // A NaN or infinity anywhere in H, r or R^-1 makes this sum NaN (v - v, as allFiniteValues: large finite
-  // values cannot overflow it).
-  double check = 0.0;
+  columns_ = columnMask(cols_, k);
+  double check = 0.0;  // NaN when H holds a non-finite value
   for (int j = 0; j < k; ++j) {
     for (int a = 0; a < D; ++a) check += Hc_[j][a] - Hc_[j][a];
   }
   k_ = k;
-  double rr = 0.0;
-  for (int a = 0; a < D; ++a) r_[a] = r(a);
-  for (int b = 0; b < D; ++b) {
-    double v = 0.0;
-    for (int a = 0; a < D; ++a) v += Rinv_[b * D + a] * r_[a];
-    rr += r_[b] * v;
+  return check == 0.0;
+}
+
+template <int N>
+bool GatheredMeasurement<N>::prepareSparse(const SparseJacobian& J, int d, int n, const Matrix& R,
+                                           const double* r) {
+  k_ = 0;
+  if (d < 1 || d > SparseJacobian::kMaxRows || d > kMaxDim || J.k < 0 || J.k > SparseJacobian::kMaxColumns ||
+      J.k > kMaxCols || R.rows() != d || R.cols() != d) {
+    return false;
   }
-  for (int i = 0; i < D * D; ++i) check += Rinv_[i] - Rinv_[i];
-  r_Rinv_r_ = rr;
-  return check == 0.0 && std::isfinite(rr);
+  d_ = d;
+  switch (d) {
+    case 1:
+      return prepareSparseFixed<1>(J, n, R, r);
+    case 2:
+      return prepareSparseFixed<2>(J, n, R, r);
+    case 3:
+      return prepareSparseFixed<3>(J, n, R, r);
+    default:
+      return false;
+  }
+}
+
+template <int N>
+template <int D>
+bool GatheredMeasurement<N>::prepareSparseFixed(const SparseJacobian& J, int n, const Matrix& R,
+                                                const double* r) {
+  static_assert(D <= SparseJacobian::kMaxRows, "the rows a SparseJacobian holds");
+  if (!prepareNoise<D>(R, r)) return false;
+  // Strictly ascending in [0, n) (accumulate() writes the upper triangle in that order) and finite (v - v
+  // sums to NaN otherwise): tested without a branch per column.
+  double check = 0.0;
+  int previous = -1;
+  bool ordered = true;
+  std::uint64_t mask = 0;
+  const int k = J.k;
+  for (int j = 0; j < k; ++j) {
+    const int c = J.cols[j];
+    ordered &= (c > previous) & (c < n);
+    previous = c;
+    mask |= std::uint64_t{1} << (c & 63);
+    cols_[j] = c;
+    for (int a = 0; a < D; ++a) {
+      const double v = J.values[j][a];
+      Hc_[j][a] = v;
+      check += v - v;
+    }
+  }
+  k_ = ordered ? k : 0;
+  columns_ = ordered && n <= 64 ? mask : 0;
+  return ordered && check == 0.0;
 }
 
 template <int N>
@@ -174,21 +244,41 @@ bool GatheredMeasurement<N>::mahalanobisD(const MatrixN& M, double& d2) const {
 template <int N>
 template <int D>
 void GatheredMeasurement<N>::accumulateD(const VectorN& dx, MatrixN& Y, VectorN& y) const {
+  double *Yd = Y.data(), *yd = y.data();
+  const int n = static_cast<int>(Y.rows());
   if constexpr (N != Eigen::Dynamic && D <= 3) {
     switch (k_) {
-      DKFF_K_CASE(1, (accumulateFixed<D, 1>(dx, Y, y)))
-      DKFF_K_CASE(2, (accumulateFixed<D, 2>(dx, Y, y)))
-      DKFF_K_CASE(3, (accumulateFixed<D, 3>(dx, Y, y)))
-      DKFF_K_CASE(4, (accumulateFixed<D, 4>(dx, Y, y)))
-      DKFF_K_CASE(5, (accumulateFixed<D, 5>(dx, Y, y)))
-      DKFF_K_CASE(6, (accumulateFixed<D, 6>(dx, Y, y)))
-      DKFF_K_CASE(7, (accumulateFixed<D, 7>(dx, Y, y)))
-      DKFF_K_CASE(8, (accumulateFixed<D, 8>(dx, Y, y)))
+      DKFF_K_CASE(1, (accumulateFixed<D, 1>(dx, Yd, yd, n)))
+      DKFF_K_CASE(2, (accumulateFixed<D, 2>(dx, Yd, yd, n)))
+      DKFF_K_CASE(3, (accumulateFixed<D, 3>(dx, Yd, yd, n)))
+      DKFF_K_CASE(4, (accumulateFixed<D, 4>(dx, Yd, yd, n)))
+      DKFF_K_CASE(5, (accumulateFixed<D, 5>(dx, Yd, yd, n)))
+      DKFF_K_CASE(6, (accumulateFixed<D, 6>(dx, Yd, yd, n)))
+      DKFF_K_CASE(7, (accumulateFixed<D, 7>(dx, Yd, yd, n)))
+      DKFF_K_CASE(8, (accumulateFixed<D, 8>(dx, Yd, yd, n)))
       default:
         break;
     }
   }
-  return accumulateFixed<D, 0>(dx, Y, y);
+  return accumulateFixed<D, 0>(dx, Yd, yd, n);
+}
+
+template <int N>
+template <int D>
+void GatheredMeasurement<N>::accumulateBlockD(const VectorN& dx, ColumnBlock& block) const {
+  switch (k_) {
+    DKFF_K_CASE(1, (accumulateBlockFixed<D, 1>(dx, block)))
+    DKFF_K_CASE(2, (accumulateBlockFixed<D, 2>(dx, block)))
+    DKFF_K_CASE(3, (accumulateBlockFixed<D, 3>(dx, block)))
+    DKFF_K_CASE(4, (accumulateBlockFixed<D, 4>(dx, block)))
+    DKFF_K_CASE(5, (accumulateBlockFixed<D, 5>(dx, block)))
+    DKFF_K_CASE(6, (accumulateBlockFixed<D, 6>(dx, block)))
+    DKFF_K_CASE(7, (accumulateBlockFixed<D, 7>(dx, block)))
+    DKFF_K_CASE(8, (accumulateBlockFixed<D, 8>(dx, block)))
+    default:
+      break;
+  }
+  return accumulateBlockFixed<D, 0>(dx, block);
 }
 
 template <int N>
@@ -212,24 +302,25 @@ bool GatheredMeasurement<N>::mahalanobisFixed(const MatrixN& M, double& d2) cons
     }
     double S[4] = {s0(0), s0(1), s0(1), s11};
     return inverseQuadratic<2>(S, r_, d2);
-  }
-  double S[D * D];  // H_c M_cc H_c^T + R, lower triangle
-  for (int b = 0; b < D; ++b) {
-    for (int a = b; a < D; ++a) S[b * D + a] = R_[b * D + a];
-  }
-  for (int j = 0; j < k; ++j) {
-    double t[D];  // column j of H_c M_cc
-    for (int a = 0; a < D; ++a) t[a] = 0.0;
-    const double* Mj = Md + cols_[j] * n;
-    for (int i = 0; i < k; ++i) {
-      const double m = Mj[cols_[i]];
-      for (int a = 0; a < D; ++a) t[a] += Hc_[i][a] * m;
-    }
+  } else {
+    double S[D * D];  // H_c M_cc H_c^T + R, lower triangle
     for (int b = 0; b < D; ++b) {
-      for (int a = b; a < D; ++a) S[b * D + a] += t[a] * Hc_[j][b];
+      for (int a = b; a < D; ++a) S[b * D + a] = R_[b * D + a];
     }
+    for (int j = 0; j < k; ++j) {
+      double t[D];  // column j of H_c M_cc
+      for (int a = 0; a < D; ++a) t[a] = 0.0;
+      const double* Mj = Md + cols_[j] * n;
+      for (int i = 0; i < k; ++i) {
+        const double m = Mj[cols_[i]];
+        for (int a = 0; a < D; ++a) t[a] += Hc_[i][a] * m;
+      }
+      for (int b = 0; b < D; ++b) {
+        for (int a = b; a < D; ++a) S[b * D + a] += t[a] * Hc_[j][b];
+      }
+    }
+    return inverseQuadratic<D>(S, r_, d2);
   }
-  return inverseQuadratic<D>(S, r_, d2);
 }
 
 template <int N>
@@ -254,11 +345,28 @@ void GatheredMeasurement<N>::accumulate(const VectorN& dx, MatrixN& Y, VectorN& 
 }
 
 template <int N>
+void GatheredMeasurement<N>::accumulate(const VectorN& dx, ColumnBlock& block, MatrixN& Y, VectorN& y,
+                                        double& r_Rinv_r) const {
+  if (d_ < 1 || d_ > 3 || k_ < 1 || k_ > ColumnBlock::kMaxCols || columns_ == 0) {
+    return accumulate(dx, Y, y, r_Rinv_r);
+  }
+  if (block.k == 0 || block.columns != columns_) {  // a new run of columns
+    block.flushInto(Y, y);
+    block.k = k_, block.columns = columns_;
+    for (int j = 0; j < k_; ++j) block.cols[j] = cols_[j];
+    for (auto& entry : block.Y) entry[0] = entry[1] = 0.0;
+    for (auto& entry : block.y) entry[0] = entry[1] = 0.0;
+  }
+  r_Rinv_r += r_Rinv_r_;
+  if (d_ == 1) return accumulateBlockD<1>(dx, block);
+  if (d_ == 2) return accumulateBlockD<2>(dx, block);
+  return accumulateBlockD<3>(dx, block);
+}
+
+template <int N>
 template <int D, int K>
-void GatheredMeasurement<N>::accumulateFixed(const VectorN& dx, MatrixN& Y, VectorN& y) const {
+void GatheredMeasurement<N>::accumulateFixed(const VectorN& dx, double* Yd, double* yd, int n) const {
   const int k = K > 0 ? K : k_;
-  const int n = N != Eigen::Dynamic ? N : static_cast<int>(Y.rows());
-  double* Yd = Y.data();
   if constexpr (D == 2) {  // packed over the two rows of H_c, as in mahalanobisFixed
     using Pair = Eigen::Vector2d;
     Pair rt = Eigen::Map<const Pair>(r_);  // r + H_c dx_c
@@ -266,33 +374,81 @@ void GatheredMeasurement<N>::accumulateFixed(const VectorN& dx, MatrixN& Y, Vect
     const Pair Rinv0 = Eigen::Map<const Pair>(Rinv_), Rinv1 = Eigen::Map<const Pair>(Rinv_ + 2);
     for (int j = 0; j < k; ++j) {
       const Pair Tj = Rinv0 * Hc_[j][0] + Rinv1 * Hc_[j][1];  // R^-1 H_c(:, j) (R^-1 symmetric)
-      y(cols_[j]) += Tj.dot(rt);
+      yd[cols_[j]] += Tj.dot(rt);
       double* Yj = Yd + cols_[j] * n;
       for (int i = 0; i <= j; ++i) Yj[cols_[i]] += Hc_[i][0] * Tj(0) + Hc_[i][1] * Tj(1);
     }
-    return;
+  } else {
+    double rt[D];
+    rtAndT<D>(dx, k, rt, nullptr);
+    for (int j = 0; j < k; ++j) {
+      double Tj[D];  // R^-1 H_c(:, j)
+      rtAndT<D>(dx, j, nullptr, Tj);
+      double vy = 0.0;
+      for (int a = 0; a < D; ++a) vy += Tj[a] * rt[a];
+      yd[cols_[j]] += vy;
+      double* Yj = Yd + cols_[j] * n;
+      for (int i = 0; i <= j; ++i) {  // the upper triangle only (cols_ ascending), see accumulate()
+        double v = 0.0;
+        for (int a = 0; a < D; ++a) v += Hc_[i][a] * Tj[a];
+        Yj[cols_[i]] += v;
+      }
+    }
   }
-  double rt[D];  // r + H_c dx_c: the linearization point's innovation (iterated EKF)
-  for (int a = 0; a < D; ++a) rt[a] = r_[a];
-  for (int j = 0; j < k; ++j) {
-    const double dxj = dx(cols_[j]);
-    for (int a = 0; a < D; ++a) rt[a] += Hc_[j][a] * dxj;
+}
+
+template <int N>
+template <int D>
+void GatheredMeasurement<N>::rtAndT(const VectorN& dx, int j_or_k, double* rt, double* Tj) const {
+  if (rt != nullptr) {  // r + H_c dx_c over the k = j_or_k columns: the linearization point's innovation
+    for (int a = 0; a < D; ++a) rt[a] = r_[a];
+    for (int j = 0; j < j_or_k; ++j) {
+      const double dxj = dx(cols_[j]);
+      for (int a = 0; a < D; ++a) rt[a] += Hc_[j][a] * dxj;
+    }
   }
-  for (int j = 0; j < k; ++j) {
-    double Tj[D];  // R^-1 H_c(:, j)
+  if (Tj != nullptr) {  // R^-1 H_c(:, j) for j = j_or_k
     for (int b = 0; b < D; ++b) {
       double v = 0.0;
-      for (int a = 0; a < D; ++a) v += Rinv_[a * D + b] * Hc_[j][a];
+      for (int a = 0; a < D; ++a) v += Rinv_[a * D + b] * Hc_[j_or_k][a];
       Tj[b] = v;
     }
-    double vy = 0.0;
-    for (int a = 0; a < D; ++a) vy += Tj[a] * rt[a];
-    y(cols_[j]) += vy;
-    double* Yj = Yd + cols_[j] * n;
-    for (int i = 0; i <= j; ++i) {  // the upper triangle only (cols_ ascending), see accumulate()
-      double v = 0.0;
-      for (int a = 0; a < D; ++a) v += Hc_[i][a] * Tj[a];
-      Yj[cols_[i]] += v;
+  }
+}
+
+template <int N>
+template <int D, int K>
+void GatheredMeasurement<N>::accumulateBlockFixed(const VectorN& dx, ColumnBlock& block) const {
+  const int k = K > 0 ? K : k_;
+  constexpr int s = ColumnBlock::kMaxCols;
+  using Pair = Eigen::Vector2d;
+  if constexpr (D == 2) {
+    // Lane a of each block entry sums row a's products: packed multiply-adds, the two lanes added once at
+    // the flush instead of once per measurement and entry.
+    Pair rt = Eigen::Map<const Pair>(r_);
+    for (int j = 0; j < k; ++j) rt += Eigen::Map<const Pair>(Hc_[j]) * dx(cols_[j]);
+    const Pair Rinv0 = Eigen::Map<const Pair>(Rinv_), Rinv1 = Eigen::Map<const Pair>(Rinv_ + 2);
+    for (int j = 0; j < k; ++j) {
+      const Pair Tj = Rinv0 * Hc_[j][0] + Rinv1 * Hc_[j][1];
+      Eigen::Map<Pair>(block.y[j]) += Tj.cwiseProduct(rt);
+      for (int i = 0; i <= j; ++i) {
+        Eigen::Map<Pair>(block.Y[j * s + i]) += Eigen::Map<const Pair>(Hc_[i]).cwiseProduct(Tj);
+      }
+    }
+  } else {
+    double rt[D];
+    rtAndT<D>(dx, k, rt, nullptr);
+    for (int j = 0; j < k; ++j) {
+      double Tj[D];
+      rtAndT<D>(dx, j, nullptr, Tj);
+      double vy = 0.0;
+      for (int a = 0; a < D; ++a) vy += Tj[a] * rt[a];
+      block.y[j][0] += vy;
+      for (int i = 0; i <= j; ++i) {
+        double v = 0.0;
+        for (int a = 0; a < D; ++a) v += Hc_[i][a] * Tj[a];
+        block.Y[j * s + i][0] += v;
+      }
     }
   }
 }

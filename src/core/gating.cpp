@@ -118,9 +118,14 @@ bool mahalanobisSquared(const Vector& r, const Matrix& S, double& d2) {
 }
 
 ChiSquareGate::ChiSquareGate(double probability)
-    : probability_(std::isfinite(probability) && probability < 1.0 ? probability : 0.0) {}
+    : probability_(std::isfinite(probability) && probability < 1.0 ? probability : 0.0) {
+  table_[0] = std::numeric_limits<double>::infinity();
+  for (int dof = 1; dof <= kTabulated; ++dof) {
+    table_[dof] = enabled() ? chiSquareQuantile(probability_, dof) : std::numeric_limits<double>::infinity();
+  }
+}
 
-double ChiSquareGate::threshold(int dof) const {
+double ChiSquareGate::largeThreshold(int dof) const {
   if (!enabled() || dof < 1) return std::numeric_limits<double>::infinity();
   if (static_cast<int>(cache_.size()) <= dof) cache_.resize(dof + 1, kNaN);
   if (std::isnan(cache_[dof])) cache_[dof] = chiSquareQuantile(probability_, dof);

@@ -51,6 +51,13 @@ bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& 
   gathered_ready_ = false;
   const int d = mm.dimension();
   if (d < 1 || m.z.size() != d || m.R.rows() != d || m.R.cols() != d) return false;
+  if (d <= SparseJacobian::kMaxRows && mm.hasSparseJacobian()) {
+    // H by its columns: no dense H to build and scan. prepareSparse() checks J, r and R.
+    double r[SparseJacobian::kMaxRows];
+    if (!mm.evaluateSparse(x, idx, m.z, r, sparse_)) return false;
+    gathered_ready_ = gathered_.prepareSparse(sparse_, d, state_size_, m.R, r);
+    return gathered_ready_;
+  }
   Workspace& w = workspace(d);
   if (!mm.evaluateAtPrior(x, M, idx, w.h, w.H, w.R_model)) return false;
   if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
@@ -83,7 +90,7 @@ bool LocalFilter<N>::accumulate(const Measurement& m, const MeasurementModel& mm
                                 MatrixN& Y, VectorN& y, double& r_Rinv_r) {
   if (!reuse && !evaluateInto(m, mm, idx, x_lin, M)) return false;
   if (gathered_ready_) {
-    gathered_.accumulate(dx_lin, Y, y, r_Rinv_r);
+    gathered_.accumulate(dx_lin, block_, Y, y, r_Rinv_r);  // flushed by the caller before Y is read
     return true;
   }
   const Workspace& w = workspace(mm.dimension());
@@ -95,6 +102,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
                             const std::vector<const Measurement*>& measurements, LocalContribution<N>& out) {
   const StateIndex& idx = model.index();
   accepted_.clear();
+  block_.k = 0;
   MatrixN& Y = Y_[work_];  // the other buffer holds the support information
   Y.setZero(state_size_, state_size_);
   y_.setZero(state_size_);
@@ -113,13 +121,14 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
     const MeasurementModel* chosen = nullptr;
     double d2 = 0.0;
     bool reuse = false;
+    const int dim = static_cast<int>(m->z.size());  // = the model's dimension once scored (evaluateInto)
     if (m->candidates.size() == 1) {
       const MeasurementModel* mm = m->candidates.front().get();
       if (mm == nullptr || !score(prior, model, *m, *mm, d2)) {
         ++stats_.rejected_invalid;
         continue;
       }
-      if (!gate_.accepts(d2, mm->dimension())) {
+      if (!gate_.accepts(d2, dim)) {
         ++stats_.rejected_gate, ++outside_gate;
         continue;
       }
@@ -130,7 +139,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
         const MeasurementModel* mm = m->candidates[c].get();
         scores_[c].valid = mm != nullptr && score(prior, model, *m, *mm, scores_[c].d2);
       }
-      const AssociationResult a = associateNearest(scores_, association_gate_.threshold(m->z.size()));
+      const AssociationResult a = associateNearest(scores_, association_gate_.threshold(dim));
       if (a.status == AssociationStatus::kInvalid) {
         ++stats_.rejected_invalid;
         continue;
@@ -150,7 +159,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
       continue;
     }
     accepted_.push_back(Accepted{m, chosen});
-    dof_nis += chosen->dimension();
+    dof_nis += dim;
   }
 
   if (accepted_.empty()) {
@@ -165,6 +174,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
 
   // Local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20), on the observed states only; dx = P_i y
   // is needed only to relinearize.
+  block_.flushInto(Y, y_);
   symmetrizeFromUpper(Y);
   const bool iterate = config_.max_iterations > 1;
   double y_P_y = 0.0, consistency = 0.0;
@@ -192,7 +202,11 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
       ok = ok && accumulate(*a.measurement, *a.model, idx, x_lin_, prior.M, dx_lin, false, Y_next_, y_next_,
                             unused);
     }
-    if (!ok) break;  // h undefined at the iterate: keep the last good linearization
+    if (!ok) {  // h undefined at the iterate: keep the last good linearization
+      block_.k = 0;
+      break;
+    }
+    block_.flushInto(Y_next_, y_next_);
     symmetrizeFromUpper(Y_next_);
     double unused_q = 0.0;
     bool unused_flag = false;
@@ -256,6 +270,7 @@ bool LocalFilter<N>::probe(const FeedbackPrior<N>& prior, const MotionModel& mod
   Y.setZero(state_size_, state_size_);
   VectorN y = VectorN::Zero(state_size_);
   dx_.setZero(state_size_);
+  block_.k = 0;
   double unused = 0.0;
   int count = 0;
   for (const Measurement* m : measurements) {
@@ -273,6 +288,7 @@ bool LocalFilter<N>::probe(const FeedbackPrior<N>& prior, const MotionModel& mod
       ++count;
     }
   }
+  block_.flushInto(Y, y);
   if (count == 0) return false;
   symmetrizeFromUpper(Y);
   const Eigen::SelfAdjointEigenSolver<MatrixN> es(Y);

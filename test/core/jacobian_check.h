@@ -62,6 +62,44 @@ inline ::testing::AssertionResult matricesClose(const Matrix& analytic, const Ma
   return ::testing::AssertionFailure() << s.str();
 }
 
+/// evaluateSparse() at x gives the H and the residual of evaluate() and residualInto(): the columns strictly
+/// ascending, exactly the non-zero columns' values (one implementation behind both), r = z - h for a z near
+/// h and for z in the other representation of a line (rho and gamma + pi, where the model has one).
+inline ::testing::AssertionResult sparseEvaluationMatches(const MeasurementModel& model, const Vector& x,
+                                                          const StateIndex& idx, const Vector& h,
+                                                          const Matrix& H) {
+  const int d = model.dimension();
+  if (d > dkff_localization::core::SparseJacobian::kMaxRows) {
+    return ::testing::AssertionFailure() << "sparse Jacobian of dimension " << d;
+  }
+  Vector z = h;
+  for (int a = 0; a < d; ++a) z(a) += 0.01 * (a + 1);
+  for (int variant = 0; variant < 2; ++variant) {
+    if (variant == 1) {  // the other representation of the same line, where the residual has such a rule
+      if (d != 2) break;
+      z(0) = -z(0), z(1) += M_PI;
+    }
+    double r[dkff_localization::core::SparseJacobian::kMaxRows];
+    dkff_localization::core::SparseJacobian J;
+    if (!model.evaluateSparse(x, idx, z, r, J)) return ::testing::AssertionFailure() << "not evaluable";
+    for (int j = 1; j < J.k; ++j) {
+      if (!(J.cols[j] > J.cols[j - 1])) return ::testing::AssertionFailure() << "columns not ascending";
+    }
+    Matrix dense;
+    J.toDense(d, idx.size, dense);
+    if (!(dense.array() == H.array()).all()) {
+      return ::testing::AssertionFailure() << "sparse H\n" << dense << "\nagainst evaluate()'s\n" << H;
+    }
+    const Vector expected = model.residual(z, h);
+    for (int a = 0; a < d; ++a) {
+      if (!(std::abs(r[a] - expected(a)) <= 1e-12 * (1.0 + std::abs(expected(a))))) {
+        return ::testing::AssertionFailure() << "sparse residual " << r[a] << " against " << expected(a);
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
 /// The model's H at x agrees with central finite differences of h (differenced with model.residual, so angle
 /// wrap and line sign conventions are respected).
 inline ::testing::AssertionResult jacobianMatchesFiniteDifferences(const MeasurementModel& model,
@@ -83,6 +121,10 @@ inline ::testing::AssertionResult jacobianMatchesFiniteDifferences(const Measure
   const auto diff = [&model](const Vector& a, const Vector& b) { return model.residual(a, b); };
   const Matrix numeric = numericJacobian(f, x, diff);
   if (!all_ok) return ::testing::AssertionFailure() << "evaluate() false next to x";
+  if (model.hasSparseJacobian()) {
+    const ::testing::AssertionResult sparse = sparseEvaluationMatches(model, x, idx, h, H);
+    if (!sparse) return sparse;
+  }
   return matricesClose(H, numeric, tol);
 }
 

@@ -143,6 +143,94 @@ TEST(GatheredMeasurement, RejectsBadNoiseAndNonFiniteValues) {
   EXPECT_FALSE(GatheredMeasurement<7>::supports(7, 7));
 }
 
+// H's non-zero columns as a SparseJacobian (false when it has too many).
+bool toSparse(const Matrix& H, SparseJacobian& J) {
+  J.k = 0;
+  for (int c = 0; c < H.cols(); ++c) {
+    if (H.col(c).isZero(0.0)) continue;
+    if (J.k == SparseJacobian::kMaxColumns) return false;
+    J.cols[J.k] = c;
+    for (int a = 0; a < H.rows(); ++a) J.values[J.k][a] = H(a, c);
+    ++J.k;
+  }
+  return true;
+}
+
+TEST(GatheredMeasurement, SparsePreparationMatchesTheDenseOne) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const int n = 13;
+  const Eigen::Matrix<double, 13, 13> M = randomSpd<13>(rng, n);
+  int compared = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int d = 1 + trial % SparseJacobian::kMaxRows;
+    const Matrix H = randomSparseJacobian(rng, d, n);
+    const Matrix R = randomSpd<Eigen::Dynamic>(rng, d);
+    Vector r(d);
+    for (int i = 0; i < d; ++i) r(i) = g(rng);
+    SparseJacobian J;
+    if (!toSparse(H, J)) continue;
+    GatheredMeasurement<13> dense, sparse;
+    ASSERT_TRUE(dense.prepare(H, R, r));
+    ASSERT_TRUE(sparse.prepareSparse(J, d, n, R, r.data()));
+    double d2_dense = 0.0, d2_sparse = 0.0;
+    ASSERT_TRUE(dense.mahalanobis(M, d2_dense) && sparse.mahalanobis(M, d2_sparse));
+    EXPECT_EQ(d2_dense, d2_sparse);  // the same gathered values, the same arithmetic
+    ++compared;
+    if (J.k >= 2) {  // columns out of order, repeated or outside the state are rejected
+      SparseJacobian bad = J;
+      std::swap(bad.cols[0], bad.cols[1]);
+      EXPECT_FALSE(sparse.prepareSparse(bad, d, n, R, r.data()));
+      bad = J;
+      bad.cols[1] = bad.cols[0];
+      EXPECT_FALSE(sparse.prepareSparse(bad, d, n, R, r.data()));
+    }
+    SparseJacobian bad = J;
+    bad.cols[bad.k - 1] = n;
+    EXPECT_FALSE(sparse.prepareSparse(bad, d, n, R, r.data()));
+    bad = J;
+    bad.values[0][d - 1] = std::nan("");
+    EXPECT_FALSE(sparse.prepareSparse(bad, d, n, R, r.data()));
+  }
+  EXPECT_GT(compared, 30);
+}
+
+TEST(ColumnBlock, RunsOfMeasurementsSumAsDirectAccumulation) {
+  // Measurements on three column sets (one wider than a block takes), in runs and interleaved: the blocked
+  // sums equal the direct ones.
+  std::mt19937 rng(8);
+  std::normal_distribution<double> g(0.0, 1.0);
+  using MatrixN = Eigen::Matrix<double, 13, 13>;
+  using VectorN = Eigen::Matrix<double, 13, 1>;
+  const std::vector<std::vector<int>> sets = {{0, 1, 2, 6, 8}, {3, 4, 7}, {0, 1, 2, 3, 4, 5, 6, 7, 8, 10}};
+  MatrixN Y_direct = MatrixN::Zero(), Y_block = MatrixN::Zero();
+  VectorN y_direct = VectorN::Zero(), y_block = VectorN::Zero(), dx;
+  for (int i = 0; i < 13; ++i) dx(i) = g(rng);
+  double rr_direct = 0.0, rr_block = 0.0;
+  ColumnBlock block;
+  for (int m = 0; m < 40; ++m) {
+    const std::vector<int>& set = sets[(m / 4 + m % 3 / 2) % 3];
+    const int d = 1 + m % 3;
+    Matrix H = Matrix::Zero(d, 13);
+    for (int c : set) {
+      for (int a = 0; a < d; ++a) H(a, c) = g(rng);
+    }
+    const Matrix R = randomSpd<Eigen::Dynamic>(rng, d);
+    Vector r(d);
+    for (int i = 0; i < d; ++i) r(i) = g(rng);
+    GatheredMeasurement<13> w;
+    ASSERT_TRUE(w.prepare(H, R, r));
+    w.accumulate(dx, Y_direct, y_direct, rr_direct);
+    w.accumulate(dx, block, Y_block, y_block, rr_block);
+  }
+  block.flushInto(Y_block, y_block);
+  EXPECT_EQ(block.k, 0);
+  EXPECT_NEAR((Y_block - Y_direct).norm(), 0.0, 1e-10 * Y_direct.norm());
+  EXPECT_NEAR((y_block - y_direct).norm(), 0.0, 1e-10 * y_direct.norm());
+  EXPECT_NEAR(rr_block, rr_direct, 1e-12 * rr_direct);
+  EXPECT_GT(Y_direct.norm(), 0.0);
+}
+
 TEST(ObservedPosterior, NoObservedStatesGivesZero) {
   const Eigen::Matrix<double, 7, 7> Y = Eigen::Matrix<double, 7, 7>::Zero();
   const Eigen::Matrix<double, 7, 1> y = Eigen::Matrix<double, 7, 1>::Zero();

@@ -30,13 +30,19 @@ class ChiSquareGate {
   double probability() const { return probability_; }
   bool enabled() const { return probability_ > 0.0; }
   /// The threshold for a dof-dimensional innovation (+inf when disabled).
-  double threshold(int dof) const;
+  double threshold(int dof) const {
+    return dof >= 1 && dof <= kTabulated ? table_[dof] : largeThreshold(dof);
+  }
   /// d2 <= threshold(dof).
   bool accepts(double d2, int dof) const { return d2 <= threshold(dof); }
 
  private:
+  static constexpr int kTabulated = 6;  // every measurement dimension: computed once, looked up per call
+  double largeThreshold(int dof) const;
+
   double probability_;
-  mutable std::vector<double> cache_;  // index dof; NaN = not yet computed
+  double table_[kTabulated + 1];
+  mutable std::vector<double> cache_;  // index dof > kTabulated; NaN = not yet computed
 };
 
 }  // namespace core

@@ -3,6 +3,9 @@
 // Dimensions 1-3 in the fixed-size filters run on the non-zero columns of H only, on stack arrays.
 #pragma once
 
+#include <cstdint>
+
+#include "dkff_localization/core/measurement_model.h"
 #include "dkff_localization/core/types.h"
 
 namespace dkff_localization {
@@ -19,6 +22,30 @@ template <int N>
 bool informationAccumulate(const Matrix& H, const Matrix& R, const Vector& r,
                            const Eigen::Matrix<double, N, 1>& dx, Eigen::Matrix<double, N, N>& Y,
                            Eigen::Matrix<double, N, 1>& y, double& r_Rinv_r);
+
+/// The information increments Y_cc (upper triangle) and y_c of a run of measurements that observe the same
+/// columns c, summed densely (fixed stride, no column index per entry) and added into Y and y once per run:
+/// a camera filter's points all touch the same 5 pose states.
+struct ColumnBlock {
+  static constexpr int kMaxCols = 8;
+  int k = 0;                         ///< 0: empty
+  std::uint64_t columns = 0;         ///< the set c as a bit mask (the key of the run)
+  int cols[kMaxCols];                ///< c, ascending
+  double Y[kMaxCols * kMaxCols][2];  ///< column-major, stride kMaxCols, upper triangle; two partial sums each
+  double y[kMaxCols][2];
+
+  /// Adds the block into Y (upper triangle) and y and empties it.
+  template <typename MatrixType, typename VectorType>
+  void flushInto(MatrixType& Y_full, VectorType& y_full) {
+    for (int j = 0; j < k; ++j) {
+      y_full(cols[j]) += y[j][0] + y[j][1];
+      for (int i = 0; i <= j; ++i) {
+        Y_full(cols[i], cols[j]) += Y[j * kMaxCols + i][0] + Y[j * kMaxCols + i][1];
+      }
+    }
+    k = 0;
+  }
+};
 
 /// One measurement's algebra on the columns c where its Jacobian H (d x n) is non-zero: H_c gathered once,
 /// R^-1 formed once (in closed form for d = 1, 2: no square root or division chain on the gate's critical
@@ -38,17 +65,29 @@ class GatheredMeasurement {
   /// False when R (symmetrized) is not positive definite, or H, R or r hold non-finite values, or the sizes
   /// are unsupported.
   bool prepare(const Matrix& H, const Matrix& R, const Vector& r);
+  /// prepare() from H by its non-zero columns (MeasurementModel::evaluateSparse) and the d values of r, for
+  /// a state of size n: the same checks (and the columns strictly ascending in [0, n)), without the dense H.
+  bool prepareSparse(const SparseJacobian& J, int d, int n, const Matrix& R, const double* r);
   /// d2 = r^T (H M H^T + R)^-1 r. False when the innovation covariance is not positive definite.
   bool mahalanobis(const MatrixN& M, double& d2) const;
   /// Y += H^T R^-1 H, y += H^T R^-1 (r + H dx), r_Rinv_r += r^T R^-1 r. Writes Y's upper triangle only: copy
   /// it to the lower one (symmetrizeFromUpper) after the last accumulation.
   void accumulate(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const;
+  /// The same into block where the measurement has d <= 3 and at most ColumnBlock::kMaxCols columns (the
+  /// block, flushed into Y and y first when it holds other columns, is then keyed by this measurement's);
+  /// directly into Y and y otherwise. Flush the block before reading Y or y.
+  void accumulate(const VectorN& dx, ColumnBlock& block, MatrixN& Y, VectorN& y, double& r_Rinv_r) const;
 
  private:
   // The same with the dimension a compile-time constant (the loops over it unroll; with a run-time d the
   // compiler's vector prologues cost more than the arithmetic at d = 1-3).
   template <int D>
   bool prepareFixed(const Matrix& H, const Matrix& R, const Vector& r);
+  // R_, R^-1, r and r^T R^-1 r; false when R is not positive definite or a value is not finite.
+  template <int D>
+  bool prepareNoise(const Matrix& R, const double* r);
+  template <int D>
+  bool prepareSparseFixed(const SparseJacobian& J, int n, const Matrix& R, const double* r);
   // Dispatch on the number k of observed columns: with k a compile-time constant as well (K > 0; 0: run-time
   // k_) the gate and the accumulation of a camera point (d = 2, k = 5) unroll completely.
   template <int D>
@@ -57,10 +96,19 @@ class GatheredMeasurement {
   void accumulateD(const VectorN& dx, MatrixN& Y, VectorN& y) const;
   template <int D, int K>
   bool mahalanobisFixed(const MatrixN& M, double& d2) const;
+  template <int D>
+  void accumulateBlockD(const VectorN& dx, ColumnBlock& block) const;
+  // Into Y and y (column-major, n x n).
   template <int D, int K>
-  void accumulateFixed(const VectorN& dx, MatrixN& Y, VectorN& y) const;
+  void accumulateFixed(const VectorN& dx, double* Yd, double* yd, int n) const;
+  template <int D, int K>
+  void accumulateBlockFixed(const VectorN& dx, ColumnBlock& block) const;
+  // rt = r + H_c dx_c over the first j_or_k columns (rt non-null), Tj = R^-1 H_c(:, j_or_k) (Tj non-null).
+  template <int D>
+  void rtAndT(const VectorN& dx, int j_or_k, double* rt, double* Tj) const;
 
   int d_ = 0, k_ = 0;
+  std::uint64_t columns_ = 0;  // cols_ as a bit mask; 0 where a column is >= 64 (no ColumnBlock then)
   int cols_[kMaxCols];
   double Hc_[kMaxCols][kMaxDim];  // H's gathered column j, contiguous
   double r_[kMaxDim];

@@ -142,6 +142,8 @@ class LocalFilter {
   VectorN y_, y_next_, dx_, dx_next_;
   Eigen::LLT<MatrixN> info_llt_;  // fallback of the posterior for state sizes observedPosterior does not take
   GatheredMeasurement<N> gathered_;  // the measurement last evaluated (score() -> accumulate() reuse)
+  SparseJacobian sparse_;            // H of a model with evaluateSparse()
+  ColumnBlock block_;                // the current run of measurements on the same columns (accumulate())
   bool gathered_ready_ = false;
   bool has_support_ = false;
   double support_time_s_ = 0.0;

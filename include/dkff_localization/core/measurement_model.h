@@ -9,6 +9,26 @@
 namespace dkff_localization {
 namespace core {
 
+/// A Jacobian H (d x n) by its non-zero columns: H(:, cols[j]) = values[j][0, d) for j < k, every other
+/// column zero, cols strictly ascending. For the models whose H touches a few states only (a camera
+/// measurement depends on the 5 pose states of 13), so that the local filters neither build nor scan the
+/// dense H.
+struct SparseJacobian {
+  static constexpr int kMaxRows = 3;
+  static constexpr int kMaxColumns = 8;
+  int k = 0;
+  int cols[kMaxColumns];
+  double values[kMaxColumns][kMaxRows];
+
+  /// The dense d x n form.
+  void toDense(int d, int n, Matrix& H) const {
+    H.setZero(d, n);
+    for (int j = 0; j < k; ++j) {
+      for (int a = 0; a < d; ++a) H(a, cols[j]) = values[j][a];
+    }
+  }
+};
+
 class MeasurementModel {
  public:
   virtual ~MeasurementModel() = default;
@@ -35,6 +55,18 @@ class MeasurementModel {
   /// Innovation r = z - h in this measurement's convention (angle wrap, line sign ambiguity), written into r
   /// (resized; no allocation once r has the size: the local filters call it per measurement and epoch).
   virtual void residualInto(const Vector& z, const Vector& h, Vector& r) const { r = z - h; }
+
+  /// Whether evaluateSparse() is implemented: the local filters then call it instead of evaluateAtPrior()
+  /// and residualInto() (so a model that overrides evaluateAtPrior() must not implement it).
+  virtual bool hasSparseJacobian() const { return false; }
+  /// evaluate() and residualInto() in one call, with H by its non-zero columns: r = z - h(x) in this
+  /// measurement's convention (dimension() <= SparseJacobian::kMaxRows values) and J = H. False where h is
+  /// undefined at x or a value written is not finite, and when not implemented.
+  virtual bool evaluateSparse(const Vector& x, const StateIndex& idx, const Vector& z, double* r,
+                              SparseJacobian& J) const {
+    (void)x, (void)idx, (void)z, (void)r, (void)J;
+    return false;
+  }
   /// The same, returned.
   Vector residual(const Vector& z, const Vector& h) const {
     Vector r;

@@ -10,10 +10,30 @@ namespace core {
 
 CameraLine::CameraLine(std::shared_ptr<const CameraProjection> cam, const Vector3& a_map_m,
                        const Vector3& b_map_m)
-    : cam_(std::move(cam)), a_map_m_(a_map_m), b_map_m_(b_map_m) {}
+    : cam_(std::move(cam)),
+      a_map_m_(a_map_m),
+      b_map_m_(b_map_m),
+      usable_(cam_ && cam_->valid() && a_map_m.allFinite() && b_map_m.allFinite()) {}
 
 bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const {
-  if (!cam_ || !cam_->valid() || !a_map_m_.allFinite() || !b_map_m_.allFinite()) return false;
+  double hv[2];
+  SparseJacobian J;
+  if (!line(x, idx, hv, J)) return false;
+  h = Vector2(hv[0], hv[1]);
+  J.toDense(2, idx.size, H);
+  return true;
+}
+
+bool CameraLine::evaluateSparse(const Vector& x, const StateIndex& idx, const Vector& z, double* r,
+                                SparseJacobian& J) const {
+  double h[2];
+  if (!line(x, idx, h, J)) return false;
+  lineResidual(z(0), z(1), h, r);
+  return true;
+}
+
+bool CameraLine::line(const Vector& x, const StateIndex& idx, double* h, SparseJacobian& J) const {
+  if (!usable_) return false;
   const ProjectionMatrix* pm_usable = cam_->cachedProjectionIfUsable(x, idx);
   if (pm_usable == nullptr) return false;
   const ProjectionMatrix& pm = *pm_usable;
@@ -31,9 +51,10 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
   Vector3 l = pb.cross(pa);
 
   // A line through the optical centre projects to a point: l vanishes relative to the endpoint images.
-  const double scale = pa.norm() * pb.norm();
-  const double n = std::sqrt(l(0) * l(0) + l(1) * l(1));  // far from overflow: hypot would guard, slowly
-  if (!(n > 1e-12 * scale)) return false;
+  const double n2 = l(0) * l(0) + l(1) * l(1);
+  if (!(n2 > 1e-24 * pa.squaredNorm() * pb.squaredNorm())) return false;  // n > 1e-12 |pa| |pb|
+  const double n = std::sqrt(n2);  // far from overflow: hypot would guard, slowly
+  const double inv_n = 1.0 / n, inv_n2 = inv_n * inv_n;
 
   // Hesse normal form about the principal point (eq 18): l1 (u - cx) + l2 (v - cy) + m = 0.
   const PinholeIntrinsics& k = cam_->intrinsics();
@@ -41,14 +62,12 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
   const double sign = (-m >= 0.0) ? 1.0 : -1.0;  // choose the representation with rho >= 0
   l *= sign;
   m *= sign;
-  h.resize(2);
-  h(0) = -m / n;
-  h(1) = std::atan2(l(1), l(0));
+  h[0] = -m * inv_n;
+  h[1] = std::atan2(l(1), l(0));
 
-  H.setZero(2, idx.size);
-  const double n2 = n * n;
   // A NaN or infinity among the values written makes this sum NaN (v - v: finite values cannot overflow it).
-  double check = (h(0) - h(0)) + (h(1) - h(1));
+  double check = (h[0] - h[0]) + (h[1] - h[1]);
+  J.k = pm.count;
   for (int j = 0; j < pm.count; ++j) {
     // dl = (dP B) x (P A) + (P B) x (dP A). A position column's dP is [0 | t] (camera_projection.h), so
     // dP A = dP B = t and dl = t x (P A - P B).
@@ -60,25 +79,31 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
       dl = sign * (dpb.cross(pa) + pb.cross(dpa));
     }
     const double dm = dl(2) + dl(0) * k.cx + dl(1) * k.cy;
-    const double dn = (l(0) * dl(0) + l(1) * dl(1)) / n;
-    H(0, pm.column[j]) = (-dm * n + m * dn) / n2;
-    H(1, pm.column[j]) = (l(0) * dl(1) - l(1) * dl(0)) / n2;
-    check += (H(0, pm.column[j]) - H(0, pm.column[j])) + (H(1, pm.column[j]) - H(1, pm.column[j]));
+    const double dn = (l(0) * dl(0) + l(1) * dl(1)) * inv_n;
+    double* column = J.values[pm.rank[j]];
+    J.cols[pm.rank[j]] = pm.column[j];
+    column[0] = (-dm * n + m * dn) * inv_n2;  // one reciprocal for all columns: no division chain
+    column[1] = (l(0) * dl(1) - l(1) * dl(0)) * inv_n2;
+    check += (column[0] - column[0]) + (column[1] - column[1]);
   }
   return check == 0.0;
 }
 
-void CameraLine::residualInto(const Vector& z, const Vector& h, Vector& r) const {
-  r.resize(2);
-  const double dgamma = wrapAngle(z(1) - h(1));
+void CameraLine::lineResidual(double z_rho, double z_gamma, const double* h, double* r) {
+  const double dgamma = wrapAngle(z_gamma - h[1]);
   if (std::abs(dgamma) <= 0.5 * M_PI) {
-    r << z(0) - h(0), dgamma;
+    r[0] = z_rho - h[0], r[1] = dgamma;
   } else {
     // z is the same line as (-rho, gamma + pi), whose gamma is the closer one: compare that form with h, so
     // that the residual stays z' - h(x) with the Jacobian H of h (flipping h instead would need -H's rho
     // row).
-    r << -z(0) - h(0), wrapAngle(z(1) - h(1) - M_PI);
+    r[0] = -z_rho - h[0], r[1] = wrapAngle(z_gamma - h[1] - M_PI);
   }
+}
+
+void CameraLine::residualInto(const Vector& z, const Vector& h, Vector& r) const {
+  r.resize(2);
+  lineResidual(z(0), z(1), h.data(), r.data());
 }
 
 }  // namespace core

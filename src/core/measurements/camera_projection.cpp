@@ -68,6 +68,11 @@ ProjectionMatrix CameraProjection::projection(const Vector& x, const StateIndex&
   };
   add_rotation(pose.col_yaw, pose.dR_dyaw);
   add_rotation(pose.col_alpha, pose.dR_dalpha);
+  // Where each column goes in a SparseJacobian (ascending columns, whatever the layout's order).
+  for (int a = 0; a < pm.count; ++a) {
+    pm.rank[a] = 0;
+    for (int b = 0; b < pm.count; ++b) pm.rank[a] += pm.column[b] < pm.column[a] ? 1 : 0;
+  }
   return pm;
 }
 
@@ -113,6 +118,20 @@ double CameraProjection::depth(const ProjectionMatrix& pm, const Vector3& X_map_
 
 bool CameraProjection::projectPoint(const ProjectionMatrix& pm, const Vector3& X_map_m, Vector2& uv_px,
                                     Matrix* J_uv_x) const {
+  if (J_uv_x == nullptr) {
+    const Vector3 xh = pm.P * X_map_m.homogeneous();  // eq 14
+    if (!(xh(2) > min_depth_m_)) return false;
+    uv_px = xh.head<2>() * (1.0 / xh(2));  // as below, bit for bit
+    return uv_px.allFinite();
+  }
+  SparseJacobian J;
+  if (!projectPoint(pm, X_map_m, uv_px, J)) return false;
+  J.toDense(2, pm.state_size, *J_uv_x);
+  return true;
+}
+
+bool CameraProjection::projectPoint(const ProjectionMatrix& pm, const Vector3& X_map_m, Vector2& uv_px,
+                                    SparseJacobian& J_uv_x) const {
   const Eigen::Vector4d X = X_map_m.homogeneous();
   const Vector3 xh = pm.P * X;  // eq 14
   if (!(xh(2) > min_depth_m_)) return false;
@@ -120,15 +139,14 @@ bool CameraProjection::projectPoint(const ProjectionMatrix& pm, const Vector3& X
   uv_px = xh.head<2>() * inv_w;
   // A NaN or infinity among the values written makes this sum NaN (v - v: finite values cannot overflow it).
   Vector2 check = uv_px - uv_px;
-  if (J_uv_x) {
-    J_uv_x->setZero(2, pm.state_size);
-    double* J = J_uv_x->data();
-    for (int k = 0; k < pm.count; ++k) {
-      const Vector3 dxh = k < pm.num_position ? Vector3(pm.dP[k].col(3)) : Vector3(pm.dP[k] * X);
-      const Vector2 column = (dxh.head<2>() - uv_px * dxh(2)) * inv_w;
-      Eigen::Map<Vector2>(J + 2 * pm.column[k]) = column;
-      check += column - column;
-    }
+  J_uv_x.k = pm.count;
+  for (int k = 0; k < pm.count; ++k) {
+    const Vector3 dxh = k < pm.num_position ? Vector3(pm.dP[k].col(3)) : Vector3(pm.dP[k] * X);
+    const Vector2 column = (dxh.head<2>() - uv_px * dxh(2)) * inv_w;
+    const int slot = pm.rank[k];
+    J_uv_x.cols[slot] = pm.column[k];
+    J_uv_x.values[slot][0] = column(0), J_uv_x.values[slot][1] = column(1);
+    check += column - column;
   }
   return check(0) + check(1) == 0.0;
 }

@@ -25,13 +25,22 @@ class CameraLine : public MeasurementModel {
   /// z - h with the sign ambiguity (rho, gamma) == (-rho, gamma + pi) resolved: the representation of h whose
   /// gamma is closest to z's is used, and the gamma difference is wrapped to (-pi, pi].
   void residualInto(const Vector& z, const Vector& h, Vector& r) const override;
+  bool hasSparseJacobian() const override { return true; }
+  bool evaluateSparse(const Vector& x, const StateIndex& idx, const Vector& z, double* r,
+                      SparseJacobian& J) const override;
 
   const Vector3& a_map_m() const { return a_map_m_; }
   const Vector3& b_map_m() const { return b_map_m_; }
 
  private:
+  /// h = (rho, gamma) and H by its columns: the one implementation behind evaluate() and evaluateSparse().
+  bool line(const Vector& x, const StateIndex& idx, double* h, SparseJacobian& J) const;
+  /// z - h with residualInto()'s sign and wrap rule.
+  static void lineResidual(double z_rho, double z_gamma, const double* h, double* r);
+
   std::shared_ptr<const CameraProjection> cam_;
   Vector3 a_map_m_, b_map_m_;
+  bool usable_;  // a valid camera and finite endpoints
 };
 
 }  // namespace core

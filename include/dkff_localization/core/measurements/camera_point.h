@@ -18,12 +18,19 @@ class CameraPoint : public MeasurementModel {
   int dimension() const override { return 2; }
   const char* name() const override { return "camera_point"; }
   bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const override;
+  bool hasSparseJacobian() const override { return true; }
+  bool evaluateSparse(const Vector& x, const StateIndex& idx, const Vector& z, double* r,
+                      SparseJacobian& J) const override;
 
   const Vector3& landmark_map_m() const { return landmark_map_m_; }
 
  private:
+  /// h and H by its columns, the one implementation behind evaluate() and evaluateSparse().
+  bool project(const Vector& x, const StateIndex& idx, Vector2& uv_px, SparseJacobian& J) const;
+
   std::shared_ptr<const CameraProjection> cam_;
   Vector3 landmark_map_m_;
+  bool usable_;  // a valid camera and a finite landmark
 };
 
 }  // namespace core

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 
+#include "dkff_localization/core/measurement_model.h"
 #include "dkff_localization/core/types.h"
 
 namespace dkff_localization {
@@ -31,9 +32,11 @@ struct ProjectionMatrix {
   /// last column is non-zero), so dP [X; 1] = dP.col(3) needs no product.
   int num_position = 0;
   std::array<int, kMaxPoseStates> column{};       ///< state column of dP[k]
+  std::array<int, kMaxPoseStates> rank{};         ///< position of column[k] among the columns, ascending
   std::array<Matrix34, kMaxPoseStates> dP{};      ///< dP/dx_column[k]
   Vector3 camera_center_map_m = Vector3::Zero();  ///< optical centre in the map frame
 };
+static_assert(ProjectionMatrix::kMaxPoseStates <= SparseJacobian::kMaxColumns, "a camera Jacobian must fit");
 
 class CameraProjection {
  public:
@@ -65,6 +68,9 @@ class CameraProjection {
   /// value is not finite. With J_uv_x non-null it receives du,v/dx (2 x state size).
   bool projectPoint(const ProjectionMatrix& pm, const Vector3& X_map_m, Vector2& uv_px,
                     Matrix* J_uv_x = nullptr) const;
+  /// The same with du,v/dx by its non-zero columns (pm's pose states).
+  bool projectPoint(const ProjectionMatrix& pm, const Vector3& X_map_m, Vector2& uv_px,
+                    SparseJacobian& J_uv_x) const;
 
   /// Clips the map segment a-b to its part in front of the camera (depth >= min depth), moving the endpoint
   /// that is behind. False when no part of it is in front.
