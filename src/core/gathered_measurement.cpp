@@ -324,6 +324,91 @@ bool GatheredMeasurement<N>::mahalanobisFixed(const MatrixN& M, double& d2) cons
 }
 
 template <int N>
+bool GatheredMeasurement<N>::mahalanobis(const MatrixN& M, PriorFactor& factor, double& d2) const {
+  if (d_ < 1 || d_ > 3 || k_ < 1 || k_ > PriorFactor::kMaxCols || columns_ == 0) return mahalanobis(M, d2);
+  if (factor.columns != columns_) {  // a new column set: factored only if a second measurement shares it
+    factor.columns = columns_, factor.factored = false;
+    return mahalanobis(M, d2);
+  }
+  if (!factor.factored) {  // L L^T = M_cc
+    const int k = k_;
+    const int n = N != Eigen::Dynamic ? N : static_cast<int>(M.rows());
+    const double* Md = M.data();
+    for (int j = 0; j < k; ++j) {
+      for (int i = j; i < k; ++i) factor.L[j * k + i] = Md[cols_[j] * n + cols_[i]];
+    }
+    factor.factored = true;
+    factor.ok = small::choleskyInPlace(factor.L, k);
+  }
+  if (!factor.ok) return mahalanobis(M, d2);
+  if (d_ == 1) return mahalanobisFactoredD<1>(factor.L, d2);
+  if (d_ == 2) return mahalanobisFactoredD<2>(factor.L, d2);
+  return mahalanobisFactoredD<3>(factor.L, d2);
+}
+
+template <int N>
+template <int D>
+bool GatheredMeasurement<N>::mahalanobisFactoredD(const double* L, double& d2) const {
+  switch (k_) {  // every filter size, the dynamic one too: k_ <= PriorFactor::kMaxCols (the caller checks)
+    case 1:
+      return mahalanobisFactoredFixed<D, 1>(L, d2);
+    case 2:
+      return mahalanobisFactoredFixed<D, 2>(L, d2);
+    case 3:
+      return mahalanobisFactoredFixed<D, 3>(L, d2);
+    case 4:
+      return mahalanobisFactoredFixed<D, 4>(L, d2);
+    case 5:
+      return mahalanobisFactoredFixed<D, 5>(L, d2);
+    case 6:
+      return mahalanobisFactoredFixed<D, 6>(L, d2);
+    case 7:
+      return mahalanobisFactoredFixed<D, 7>(L, d2);
+    case 8:
+      return mahalanobisFactoredFixed<D, 8>(L, d2);
+    default:
+      return false;
+  }
+}
+
+template <int N>
+template <int D, int K>
+bool GatheredMeasurement<N>::mahalanobisFactoredFixed(const double* L, double& d2) const {
+  // S = G G^T + R with G = H_c L (L lower): G(:, j) = sum_{i >= j} H_c(:, i) L(i, j).
+  if constexpr (K > kMaxCols) {
+    return false;  // never called: k_ <= the state size
+  } else if constexpr (D == 2) {  // the two rows of G as the two lanes of a packet
+    using Pair = Eigen::Vector2d;
+    Pair s0 = Eigen::Map<const Pair>(R_);  // S(:, 0)
+    double s11 = R_[3];
+    for (int j = 0; j < K; ++j) {
+      Pair g = Eigen::Map<const Pair>(Hc_[j]) * L[j * K + j];
+      for (int i = j + 1; i < K; ++i) g += Eigen::Map<const Pair>(Hc_[i]) * L[j * K + i];
+      s0 += g * g(0);
+      s11 += g(1) * g(1);
+    }
+    double S[4] = {s0(0), s0(1), s0(1), s11};
+    return inverseQuadratic<2>(S, r_, d2);
+  } else {
+    double S[D * D];  // lower triangle
+    for (int b = 0; b < D; ++b) {
+      for (int a = b; a < D; ++a) S[b * D + a] = R_[b * D + a];
+    }
+    for (int j = 0; j < K; ++j) {
+      double g[D];
+      for (int a = 0; a < D; ++a) g[a] = Hc_[j][a] * L[j * K + j];
+      for (int i = j + 1; i < K; ++i) {
+        for (int a = 0; a < D; ++a) g[a] += Hc_[i][a] * L[j * K + i];
+      }
+      for (int b = 0; b < D; ++b) {
+        for (int a = b; a < D; ++a) S[b * D + a] += g[a] * g[b];
+      }
+    }
+    return inverseQuadratic<D>(S, r_, d2);
+  }
+}
+
+template <int N>
 void GatheredMeasurement<N>::accumulate(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const {
   r_Rinv_r += r_Rinv_r_;
   switch (d_) {

@@ -79,7 +79,7 @@ template <int N>
 bool LocalFilter<N>::score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
                            const MeasurementModel& mm, double& d2) {
   if (!evaluateInto(m, mm, model.index(), prior.m_dynamic, prior.M)) return false;
-  if (gathered_ready_) return gathered_.mahalanobis(prior.M, d2);
+  if (gathered_ready_) return gathered_.mahalanobis(prior.M, prior_factor_, d2);
   const Workspace& w = workspace(mm.dimension());
   return informationMahalanobis<N>(w.H, prior.M, noise(m, w), w.r, d2);
 }
@@ -103,6 +103,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
   const StateIndex& idx = model.index();
   accepted_.clear();
   block_.k = 0;
+  prior_factor_.columns = 0;  // a new prior
   MatrixN& Y = Y_[work_];  // the other buffer holds the support information
   Y.setZero(state_size_, state_size_);
   y_.setZero(state_size_);
@@ -271,6 +272,7 @@ bool LocalFilter<N>::probe(const FeedbackPrior<N>& prior, const MotionModel& mod
   VectorN y = VectorN::Zero(state_size_);
   dx_.setZero(state_size_);
   block_.k = 0;
+  prior_factor_.columns = 0;
   double unused = 0.0;
   int count = 0;
   for (const Measurement* m : measurements) {

@@ -197,7 +197,8 @@ TEST(GatheredMeasurement, SparsePreparationMatchesTheDenseOne) {
 
 TEST(ColumnBlock, RunsOfMeasurementsSumAsDirectAccumulation) {
   // Measurements on three column sets (one wider than a block takes), in runs and interleaved: the blocked
-  // sums equal the direct ones.
+  // sums equal the direct ones, and the gate through the prior's factor on the run's columns equals the
+  // direct gate.
   std::mt19937 rng(8);
   std::normal_distribution<double> g(0.0, 1.0);
   using MatrixN = Eigen::Matrix<double, 13, 13>;
@@ -208,6 +209,9 @@ TEST(ColumnBlock, RunsOfMeasurementsSumAsDirectAccumulation) {
   for (int i = 0; i < 13; ++i) dx(i) = g(rng);
   double rr_direct = 0.0, rr_block = 0.0;
   ColumnBlock block;
+  PriorFactor factor;
+  const MatrixN M = randomSpd<13>(rng, 13);
+  int factored = 0;
   for (int m = 0; m < 40; ++m) {
     const std::vector<int>& set = sets[(m / 4 + m % 3 / 2) % 3];
     const int d = 1 + m % 3;
@@ -222,7 +226,13 @@ TEST(ColumnBlock, RunsOfMeasurementsSumAsDirectAccumulation) {
     ASSERT_TRUE(w.prepare(H, R, r));
     w.accumulate(dx, Y_direct, y_direct, rr_direct);
     w.accumulate(dx, block, Y_block, y_block, rr_block);
+    double d2_direct = -1.0, d2_factor = -2.0;
+    ASSERT_TRUE(w.mahalanobis(M, d2_direct));
+    ASSERT_TRUE(w.mahalanobis(M, factor, d2_factor));
+    EXPECT_NEAR(d2_factor, d2_direct, 1e-10 * (1.0 + d2_direct));
+    factored += factor.factored ? 1 : 0;
   }
+  EXPECT_GT(factored, 10);
   block.flushInto(Y_block, y_block);
   EXPECT_EQ(block.k, 0);
   EXPECT_NEAR((Y_block - Y_direct).norm(), 0.0, 1e-10 * Y_direct.norm());

@@ -47,6 +47,17 @@ struct ColumnBlock {
   }
 };
 
+/// The Cholesky factor L of the prior's M_cc for one column set c (keyed as ColumnBlock): computed once for
+/// a run of measurements on c (from its second measurement), it makes each gate S = (H_c L)(H_c L)^T + R,
+/// half the products of H_c M_cc H_c^T. Valid for one prior M: reset (columns = 0) when M changes.
+struct PriorFactor {
+  static constexpr int kMaxCols = ColumnBlock::kMaxCols;
+  std::uint64_t columns = 0;  ///< 0: none
+  bool factored = false;      ///< L computed for columns
+  bool ok = false;            ///< M_cc positive definite (L usable)
+  double L[kMaxCols * kMaxCols];  ///< lower triangle, column-major k x k (leading dimension k)
+};
+
 /// One measurement's algebra on the columns c where its Jacobian H (d x n) is non-zero: H_c gathered once,
 /// R^-1 formed once (in closed form for d = 1, 2: no square root or division chain on the gate's critical
 /// path; from a Cholesky factor for d >= 3). Then the gate statistic is r^T (H_c M_cc H_c^T + R)^-1 r and
@@ -70,6 +81,9 @@ class GatheredMeasurement {
   bool prepareSparse(const SparseJacobian& J, int d, int n, const Matrix& R, const double* r);
   /// d2 = r^T (H M H^T + R)^-1 r. False when the innovation covariance is not positive definite.
   bool mahalanobis(const MatrixN& M, double& d2) const;
+  /// The same through factor, recomputed from M when it holds other columns (d <= 3, at most
+  /// PriorFactor::kMaxCols columns; else, or when M_cc is not positive definite, as above).
+  bool mahalanobis(const MatrixN& M, PriorFactor& factor, double& d2) const;
   /// Y += H^T R^-1 H, y += H^T R^-1 (r + H dx), r_Rinv_r += r^T R^-1 r. Writes Y's upper triangle only: copy
   /// it to the lower one (symmetrizeFromUpper) after the last accumulation.
   void accumulate(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const;
@@ -96,6 +110,10 @@ class GatheredMeasurement {
   void accumulateD(const VectorN& dx, MatrixN& Y, VectorN& y) const;
   template <int D, int K>
   bool mahalanobisFixed(const MatrixN& M, double& d2) const;
+  template <int D>
+  bool mahalanobisFactoredD(const double* L, double& d2) const;
+  template <int D, int K>
+  bool mahalanobisFactoredFixed(const double* L, double& d2) const;
   template <int D>
   void accumulateBlockD(const VectorN& dx, ColumnBlock& block) const;
   // Into Y and y (column-major, n x n).
