@@ -376,7 +376,7 @@ template <int D, int K>
 bool GatheredMeasurement<N>::mahalanobisFactoredFixed(const double* L, double& d2) const {
   // S = G G^T + R with G = H_c L (L lower): G(:, j) = sum_{i >= j} H_c(:, i) L(i, j).
   if constexpr (K > kMaxCols) {
-    return false;  // never called: k_ <= the state size
+    return false;                 // never called: k_ <= the state size
   } else if constexpr (D == 2) {  // the two rows of G as the two lanes of a packet
     using Pair = Eigen::Vector2d;
     Pair s0 = Eigen::Map<const Pair>(R_);  // S(:, 0)

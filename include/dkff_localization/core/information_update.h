@@ -52,9 +52,9 @@ struct ColumnBlock {
 /// half the products of H_c M_cc H_c^T. Valid for one prior M: reset (columns = 0) when M changes.
 struct PriorFactor {
   static constexpr int kMaxCols = ColumnBlock::kMaxCols;
-  std::uint64_t columns = 0;  ///< 0: none
-  bool factored = false;      ///< L computed for columns
-  bool ok = false;            ///< M_cc positive definite (L usable)
+  std::uint64_t columns = 0;      ///< 0: none
+  bool factored = false;          ///< L computed for columns
+  bool ok = false;                ///< M_cc positive definite (L usable)
   double L[kMaxCols * kMaxCols];  ///< lower triangle, column-major k x k (leading dimension k)
 };
 

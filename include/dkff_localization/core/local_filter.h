@@ -144,7 +144,7 @@ class LocalFilter {
   GatheredMeasurement<N> gathered_;  // the measurement last evaluated (score() -> accumulate() reuse)
   SparseJacobian sparse_;            // H of a model with evaluateSparse()
   ColumnBlock block_;                // the current run of measurements on the same columns (accumulate())
-  PriorFactor prior_factor_;         // chol(M_cc) of the current run's columns at this update's prior (score())
+  PriorFactor prior_factor_;  // chol(M_cc) of the current run's columns at this update's prior (score())
   bool gathered_ready_ = false;
   bool has_support_ = false;
   double support_time_s_ = 0.0;
