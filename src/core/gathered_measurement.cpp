@@ -71,7 +71,7 @@ std::uint64_t columnMask(const int* c, int k) {
 }  // namespace
 
 template <int N>
-bool GatheredMeasurement<N>::prepare(const Matrix& H, const Matrix& R, const Vector& r) {
+bool GatheredMeasurement<N>::prepare(const Matrix& H, const ConstMatrixRef& R, const Vector& r) {
   const int d = static_cast<int>(H.rows()), n = static_cast<int>(H.cols());
   k_ = 0;
   if (!supports(d, n) || R.rows() != d || R.cols() != d || r.size() != d) return false;
@@ -96,7 +96,7 @@ bool GatheredMeasurement<N>::prepare(const Matrix& H, const Matrix& R, const Vec
 
 template <int N>
 template <int D>
-bool GatheredMeasurement<N>::prepareNoise(const Matrix& R, const double* r) {
+bool GatheredMeasurement<N>::prepareNoise(const ConstMatrixRef& R, const double* r) {
   const double* Rd = R.data();
   for (int j = 0; j < D; ++j) {
     for (int i = 0; i < D; ++i) R_[j * D + i] = 0.5 * (Rd[j * D + i] + Rd[i * D + j]);
@@ -119,7 +119,7 @@ bool GatheredMeasurement<N>::prepareNoise(const Matrix& R, const double* r) {
 
 template <int N>
 template <int D>
-bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, const Vector& r) {
+bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const ConstMatrixRef& R, const Vector& r) {
   if (!prepareNoise<D>(R, r.data())) return false;
   // The non-zero columns (a NaN counts as non-zero, and the check below sees it). A branch-free compaction
   // (every column written, k advanced by the test) measured 5 % slower per epoch, and an SSE2 one the same:
@@ -145,7 +145,7 @@ bool GatheredMeasurement<N>::prepareFixed(const Matrix& H, const Matrix& R, cons
 }
 
 template <int N>
-bool GatheredMeasurement<N>::prepareSparse(const SparseJacobian& J, int d, int n, const Matrix& R,
+bool GatheredMeasurement<N>::prepareSparse(const SparseJacobian& J, int d, int n, const ConstMatrixRef& R,
                                            const double* r) {
   k_ = 0;
   if (d < 1 || d > SparseJacobian::kMaxRows || d > kMaxDim || J.k < 0 || J.k > SparseJacobian::kMaxColumns ||
@@ -167,7 +167,7 @@ bool GatheredMeasurement<N>::prepareSparse(const SparseJacobian& J, int d, int n
 
 template <int N>
 template <int D>
-bool GatheredMeasurement<N>::prepareSparseFixed(const SparseJacobian& J, int n, const Matrix& R,
+bool GatheredMeasurement<N>::prepareSparseFixed(const SparseJacobian& J, int n, const ConstMatrixRef& R,
                                                 const double* r) {
   static_assert(D <= SparseJacobian::kMaxRows, "the rows a SparseJacobian holds");
   if (!prepareNoise<D>(R, r)) return false;

@@ -41,7 +41,7 @@ struct Gathered {
 
   /// d2 = r^T (H M H^T + R)^-1 r.
   template <typename MatN>
-  bool mahalanobis(const MatN& M, const Matrix& R, const Vector& r, double& d2) const {
+  bool mahalanobis(const MatN& M, const ConstMatrixRef& R, const Vector& r, double& d2) const {
     const int k = static_cast<int>(cols.size()), d = static_cast<int>(Hc.rows());
     MatKK Mcc(k, k);
     for (int j = 0; j < k; ++j) {
@@ -61,7 +61,7 @@ struct Gathered {
 
   /// Y += H^T R^-1 H, y += H^T R^-1 (r + H dx), r_Rinv_r += r^T R^-1 r.
   template <typename MatN, typename VecN>
-  bool accumulate(const Matrix& R, const Vector& r, const VecN& dx, MatN& Y, VecN& y,
+  bool accumulate(const ConstMatrixRef& R, const Vector& r, const VecN& dx, MatN& Y, VecN& y,
                   double& r_Rinv_r) const {
     const int k = static_cast<int>(cols.size());
     const Eigen::LLT<MatDD> llt(R);
@@ -128,7 +128,7 @@ struct Sparse {
 
   /// d2 = r^T (H M H^T + R)^-1 r.
   template <typename MatN>
-  bool mahalanobis(const MatN& M, const Matrix& R, const Vector& r, double& d2) const {
+  bool mahalanobis(const MatN& M, const ConstMatrixRef& R, const Vector& r, double& d2) const {
     double T[D][N];  // H M on the gathered columns
     for (int a = 0; a < D; ++a) {
       for (int j = 0; j < k; ++j) {
@@ -156,7 +156,7 @@ struct Sparse {
 
   /// Y += H^T R^-1 H, y += H^T R^-1 (r + H dx), r_Rinv_r += r^T R^-1 r (whitened with R = L L^T).
   template <typename MatN, typename VecN>
-  bool accumulate(const Matrix& R, const Vector& r, const VecN& dx, MatN& Y, VecN& y,
+  bool accumulate(const ConstMatrixRef& R, const Vector& r, const VecN& dx, MatN& Y, VecN& y,
                   double& r_Rinv_r) const {
     double A[D][D], L[D][D];
     for (int a = 0; a < D; ++a) {
@@ -199,7 +199,7 @@ struct Sparse {
 
 // Dispatch: sparse fixed-size code for N fixed and D <= 3, the gathered Eigen code otherwise.
 template <int N>
-bool informationMahalanobis(const Matrix& H, const Eigen::Matrix<double, N, N>& M, const Matrix& R,
+bool informationMahalanobis(const Matrix& H, const Eigen::Matrix<double, N, N>& M, const ConstMatrixRef& R,
                             const Vector& r, double& d2) {
   if constexpr (N != Eigen::Dynamic) {
     switch (H.rows()) {
@@ -228,7 +228,7 @@ bool informationMahalanobis(const Matrix& H, const Eigen::Matrix<double, N, N>& 
 }
 
 template <int N>
-bool informationAccumulate(const Matrix& H, const Matrix& R, const Vector& r,
+bool informationAccumulate(const Matrix& H, const ConstMatrixRef& R, const Vector& r,
                            const Eigen::Matrix<double, N, 1>& dx, Eigen::Matrix<double, N, N>& Y,
                            Eigen::Matrix<double, N, 1>& y, double& r_Rinv_r) {
   if constexpr (N != Eigen::Dynamic) {
@@ -256,7 +256,6 @@ bool informationAccumulate(const Matrix& H, const Matrix& R, const Vector& r,
   g.gather(H);
   return g.accumulate(R, r, dx, Y, y, r_Rinv_r);
 }
-
 
 // localMasterStatistic on the states the filter observes: Y and y vanish outside them, so Y + Y M Y does too.
 template <int N>
@@ -320,14 +319,14 @@ double observedLocalMasterStatistic(const Eigen::Matrix<double, N, N>& Y,
   return localMasterStatistic(Yc, yc, Mc, dof);
 }
 
-#define DKFF_INSTANTIATE(N)                                                                                 \
-  template bool informationMahalanobis<N>(const Matrix&, const Eigen::Matrix<double, N, N>&, const Matrix&, \
-                                          const Vector&, double&);                                          \
-  template bool informationAccumulate<N>(const Matrix&, const Matrix&, const Vector&,                       \
-                                         const Eigen::Matrix<double, N, 1>&, Eigen::Matrix<double, N, N>&,  \
-                                         Eigen::Matrix<double, N, 1>&, double&);                            \
-  template double observedLocalMasterStatistic<N>(const Eigen::Matrix<double, N, N>&,                       \
-                                                  const Eigen::Matrix<double, N, 1>&,                       \
+#define DKFF_INSTANTIATE(N)                                                                                \
+  template bool informationMahalanobis<N>(const Matrix&, const Eigen::Matrix<double, N, N>&,               \
+                                          const ConstMatrixRef&, const Vector&, double&);                  \
+  template bool informationAccumulate<N>(const Matrix&, const ConstMatrixRef&, const Vector&,              \
+                                         const Eigen::Matrix<double, N, 1>&, Eigen::Matrix<double, N, N>&, \
+                                         Eigen::Matrix<double, N, 1>&, double&);                           \
+  template double observedLocalMasterStatistic<N>(const Eigen::Matrix<double, N, N>&,                      \
+                                                  const Eigen::Matrix<double, N, 1>&,                      \
                                                   const Eigen::Matrix<double, N, N>&, int&);
 DKFF_INSTANTIATE(13)
 DKFF_INSTANTIATE(7)

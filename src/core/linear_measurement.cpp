@@ -27,7 +27,7 @@ bool LinearMeasurement::evaluate(const Vector& x, const StateIndex& /*idx*/, Vec
   return true;
 }
 
-void LinearMeasurement::residualInto(const Vector& z, const Vector& h, Vector& r) const {
+void LinearMeasurement::residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const {
   r = z - h;
   for (int row : angle_rows_) {
     if (row < r.size()) r(row) = wrapAngle(r(row));

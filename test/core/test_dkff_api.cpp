@@ -4,6 +4,7 @@
 
 #include <limits>
 #include <memory>
+#include <stdexcept>
 
 #include "dkff_localization/core/dkff.h"
 #include "dkff_localization/core/filter3d.h"
@@ -158,6 +159,28 @@ TEST_F(DkffApi, NonlinearModelsOnFilter3DConvergeFromAWrongHeading) {
   EXPECT_LT((dkff_->state() - truth.x()).head<2>().norm(), 0.5);
   EXPECT_GT(dkff_->stats(0).used, 90u);
   EXPECT_LT(dkff_test_sim::nees(*model_, dkff_->state(), dkff_->covariance(), truth.x()), 40.0);
+}
+
+TEST(MeasurementStorage, HoldsUpToTheBoundInlineAndRejectsLargerSizes) {
+  const auto gps = std::make_shared<GpsPosition>(Vector3::Zero(), true);
+  Measurement m{{gps}, Vector3(1, 2, 3), Matrix::Identity(3, 3)};
+  EXPECT_EQ(m.z.size(), 3);
+  EXPECT_EQ(m.R.rows(), 3);
+  EXPECT_EQ(m.z(2), 3.0);
+  m.R = Eigen::Vector3d(1, 2, 3).asDiagonal();  // any Eigen expression
+  EXPECT_EQ(m.R(1, 1), 2.0);
+  m.z.resize(kMaxMeasurementDimension);
+  m.R.setZero(kMaxMeasurementDimension, kMaxMeasurementDimension);
+  EXPECT_EQ(m.R.cols(), kMaxMeasurementDimension);
+  // Beyond the bound: a clear exception, never a write past the inline storage.
+  const int too_large = kMaxMeasurementDimension + 1;
+  EXPECT_THROW(m.z = Vector::Zero(too_large), std::length_error);
+  EXPECT_THROW(m.z.resize(too_large), std::length_error);
+  EXPECT_THROW(m.R.resize(too_large, too_large), std::length_error);
+  EXPECT_THROW(m.R.setZero(2, too_large), std::length_error);
+  EXPECT_THROW(m.R.setIdentity(too_large, too_large), std::length_error);
+  EXPECT_THROW((Measurement{{gps}, Vector::Zero(too_large), Matrix::Identity(3, 3)}), std::length_error);
+  EXPECT_EQ(m.z.size(), kMaxMeasurementDimension);  // unchanged by the rejected assignments
 }
 
 }  // namespace

@@ -13,13 +13,13 @@ namespace core {
 
 /// d2 = r^T (H M H^T + R)^-1 r. False when H M H^T + R is not positive definite or d2 is not finite.
 template <int N>
-bool informationMahalanobis(const Matrix& H, const Eigen::Matrix<double, N, N>& M, const Matrix& R,
+bool informationMahalanobis(const Matrix& H, const Eigen::Matrix<double, N, N>& M, const ConstMatrixRef& R,
                             const Vector& r, double& d2);
 
 /// Y += H^T R^-1 H, y += H^T R^-1 (r + H dx) (dx = x_lin - m, the iterated linearization's term),
 /// r_Rinv_r += r^T R^-1 r. False (nothing added) when R is not positive definite.
 template <int N>
-bool informationAccumulate(const Matrix& H, const Matrix& R, const Vector& r,
+bool informationAccumulate(const Matrix& H, const ConstMatrixRef& R, const Vector& r,
                            const Eigen::Matrix<double, N, 1>& dx, Eigen::Matrix<double, N, N>& Y,
                            Eigen::Matrix<double, N, 1>& y, double& r_Rinv_r);
 
@@ -75,10 +75,10 @@ class GatheredMeasurement {
   static bool supports(int d, int n) { return d >= 1 && d <= kMaxDim && n >= 1 && n <= kMaxCols; }
   /// False when R (symmetrized) is not positive definite, or H, R or r hold non-finite values, or the sizes
   /// are unsupported.
-  bool prepare(const Matrix& H, const Matrix& R, const Vector& r);
+  bool prepare(const Matrix& H, const ConstMatrixRef& R, const Vector& r);
   /// prepare() from H by its non-zero columns (MeasurementModel::evaluateSparse) and the d values of r, for
   /// a state of size n: the same checks (and the columns strictly ascending in [0, n)), without the dense H.
-  bool prepareSparse(const SparseJacobian& J, int d, int n, const Matrix& R, const double* r);
+  bool prepareSparse(const SparseJacobian& J, int d, int n, const ConstMatrixRef& R, const double* r);
   /// d2 = r^T (H M H^T + R)^-1 r. False when the innovation covariance is not positive definite.
   bool mahalanobis(const MatrixN& M, double& d2) const;
   /// The same through factor, recomputed from M when it holds other columns (d <= 3, at most
@@ -96,12 +96,12 @@ class GatheredMeasurement {
   // The same with the dimension a compile-time constant (the loops over it unroll; with a run-time d the
   // compiler's vector prologues cost more than the arithmetic at d = 1-3).
   template <int D>
-  bool prepareFixed(const Matrix& H, const Matrix& R, const Vector& r);
+  bool prepareFixed(const Matrix& H, const ConstMatrixRef& R, const Vector& r);
   // R_, R^-1, r and r^T R^-1 r; false when R is not positive definite or a value is not finite.
   template <int D>
-  bool prepareNoise(const Matrix& R, const double* r);
+  bool prepareNoise(const ConstMatrixRef& R, const double* r);
   template <int D>
-  bool prepareSparseFixed(const SparseJacobian& J, int n, const Matrix& R, const double* r);
+  bool prepareSparseFixed(const SparseJacobian& J, int n, const ConstMatrixRef& R, const double* r);
   // Dispatch on the number k of observed columns: with k a compile-time constant as well (K > 0; 0: run-time
   // k_) the gate and the accumulation of a camera point (d = 2, k = 5) unroll completely.
   template <int D>

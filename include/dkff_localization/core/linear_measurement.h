@@ -25,7 +25,7 @@ class LinearMeasurement : public MeasurementModel {
   const char* name() const override { return "linear"; }
   /// False when x has the wrong size.
   bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const override;
-  void residualInto(const Vector& z, const Vector& h, Vector& r) const override;
+  void residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const override;
 
   const Matrix& H() const { return H_; }
 

@@ -95,8 +95,9 @@ class LocalFilter {
     Matrix R_total;   // the measurement's R + R_model, where R_model is not empty
   };
   /// The noise covariance to use for m as last evaluated into w: R, or R + R_model.
-  static const Matrix& noise(const Measurement& m, const Workspace& w) {
-    return w.R_model.size() == 0 ? m.R : w.R_total;
+  static ConstMatrixRef noise(const Measurement& m, const Workspace& w) {
+    if (w.R_model.size() == 0) return m.R;
+    return w.R_total;
   }
   struct Accepted {  // a gated measurement with its associated model
     const Measurement* measurement;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "dkff_localization/core/types.h"
@@ -54,7 +55,7 @@ class MeasurementModel {
 
   /// Innovation r = z - h in this measurement's convention (angle wrap, line sign ambiguity), written into r
   /// (resized; no allocation once r has the size: the local filters call it per measurement and epoch).
-  virtual void residualInto(const Vector& z, const Vector& h, Vector& r) const { r = z - h; }
+  virtual void residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const { r = z - h; }
 
   /// Whether evaluateSparse() is implemented: the local filters then call it instead of evaluateAtPrior()
   /// and residualInto() (so a model that overrides evaluateAtPrior() must not implement it).
@@ -62,13 +63,13 @@ class MeasurementModel {
   /// evaluate() and residualInto() in one call, with H by its non-zero columns: r = z - h(x) in this
   /// measurement's convention (dimension() <= SparseJacobian::kMaxRows values) and J = H. False where h is
   /// undefined at x or a value written is not finite, and when not implemented.
-  virtual bool evaluateSparse(const Vector& x, const StateIndex& idx, const Vector& z, double* r,
+  virtual bool evaluateSparse(const Vector& x, const StateIndex& idx, const ConstVectorRef& z, double* r,
                               SparseJacobian& J) const {
     (void)x, (void)idx, (void)z, (void)r, (void)J;
     return false;
   }
   /// The same, returned.
-  Vector residual(const Vector& z, const Vector& h) const {
+  Vector residual(const ConstVectorRef& z, const Vector& h) const {
     Vector r;
     residualInto(z, h, r);
     return r;
@@ -77,13 +78,73 @@ class MeasurementModel {
 
 using MeasurementModelPtr = std::shared_ptr<const MeasurementModel>;
 
+/// Largest dimension of a measurement (the models here have at most 3): a Measurement stores z and R inline
+/// up to it, so that a measurement allocates nothing for them.
+constexpr int kMaxMeasurementDimension = 6;
+
+/// An Eigen vector (Cols = 1) or matrix (Cols = Eigen::Dynamic) of at most kMaxMeasurementDimension rows and
+/// columns stored inline, whose constructors, assignments and resizes check that bound and throw
+/// std::length_error beyond it (Eigen checks it in debug builds only). Bypassing them (noalias(), or a resize
+/// through an expression that is not one of these) is not checked.
+template <int Cols>
+class BoundedMatrix
+    : public Eigen::Matrix<double, Eigen::Dynamic, Cols, Eigen::ColMajor, kMaxMeasurementDimension,
+                           Cols == 1 ? 1 : kMaxMeasurementDimension> {
+ public:
+  using Base = Eigen::Matrix<double, Eigen::Dynamic, Cols, Eigen::ColMajor, kMaxMeasurementDimension,
+                             Cols == 1 ? 1 : kMaxMeasurementDimension>;
+  BoundedMatrix() = default;
+  /// Implicit, as Eigen's own constructors from expressions.
+  template <typename Other>
+  BoundedMatrix(const Eigen::EigenBase<Other>& other) : Base(checked(other)) {}
+  template <typename Other>
+  BoundedMatrix& operator=(const Eigen::EigenBase<Other>& other) {
+    Base::operator=(checked(other));
+    return *this;
+  }
+  void resize(Eigen::Index size) { Base::resize(checkedSize(size, Cols == 1 ? 1 : size)); }
+  void resize(Eigen::Index rows, Eigen::Index cols) { Base::resize(checkedSize(rows, cols), cols); }
+  BoundedMatrix& setZero(Eigen::Index size) { return resize(size), Base::setZero(), *this; }
+  BoundedMatrix& setZero(Eigen::Index rows, Eigen::Index cols) {
+    return resize(rows, cols), Base::setZero(), *this;
+  }
+  BoundedMatrix& setConstant(Eigen::Index size, double v) {
+    return resize(size), Base::setConstant(v), *this;
+  }
+  BoundedMatrix& setConstant(Eigen::Index rows, Eigen::Index cols, double v) {
+    return resize(rows, cols), Base::setConstant(v), *this;
+  }
+  BoundedMatrix& setIdentity(Eigen::Index rows, Eigen::Index cols) {
+    return resize(rows, cols), Base::setIdentity(), *this;
+  }
+  using Base::setConstant;
+  using Base::setIdentity;
+  using Base::setZero;
+
+ private:
+  static Eigen::Index checkedSize(Eigen::Index rows, Eigen::Index cols) {
+    if (rows < 0 || cols < 0 || rows > kMaxMeasurementDimension ||
+        cols > (Cols == 1 ? 1 : kMaxMeasurementDimension)) {
+      throw std::length_error("measurement z or R larger than kMaxMeasurementDimension");
+    }
+    return rows;
+  }
+  template <typename Other>
+  static const Other& checked(const Eigen::EigenBase<Other>& other) {
+    checkedSize(other.rows(), other.cols());
+    return other.derived();
+  }
+};
+using MeasurementVector = BoundedMatrix<1>;
+using MeasurementCovariance = BoundedMatrix<Eigen::Dynamic>;
+
 /// One measurement for a local filter. With one candidate model the association is known (map_id given or no
 /// map element involved). With several, the local filter associates it at update time by gated nearest
 /// neighbour in measurement space and drops it when two candidates fall inside the gate (ambiguous).
 struct Measurement {
   std::vector<MeasurementModelPtr> candidates;
-  Vector z;  ///< measured value
-  Matrix R;  ///< measurement noise covariance, symmetric positive definite
+  MeasurementVector z;      ///< measured value (at most kMaxMeasurementDimension values)
+  MeasurementCovariance R;  ///< measurement noise covariance, symmetric positive definite
 };
 
 }  // namespace core

@@ -100,7 +100,7 @@ class TimeShiftedModel : public MeasurementModel {
   /// updated).
   bool evaluateAtPrior(const Vector& x, const Eigen::Ref<const Matrix>& M, const StateIndex& idx, Vector& h,
                        Matrix& H, Matrix& R_model) const override;
-  void residualInto(const Vector& z, const Vector& h, Vector& r) const override {
+  void residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const override {
     inner_->residualInto(z, h, r);
   }
 

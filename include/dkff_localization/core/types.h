@@ -13,6 +13,9 @@ using Vector2 = Eigen::Vector2d;
 using Vector3 = Eigen::Vector3d;
 using Matrix3 = Eigen::Matrix3d;
 using Isometry3 = Eigen::Isometry3d;
+/// Read-only views that bind to any contiguous vector or column-major matrix without a copy.
+using ConstVectorRef = Eigen::Ref<const Vector>;
+using ConstMatrixRef = Eigen::Ref<const Matrix>;
 
 /// Where each physical quantity sits in a motion model's state vector; -1 where the model lacks it.
 /// Filter3D (paper eq 5): x y z vx vy vz yaw yaw_rate alpha alpha_rate phi c0 c1.

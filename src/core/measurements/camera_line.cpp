@@ -24,7 +24,7 @@ bool CameraLine::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Mat
   return true;
 }
 
-bool CameraLine::evaluateSparse(const Vector& x, const StateIndex& idx, const Vector& z, double* r,
+bool CameraLine::evaluateSparse(const Vector& x, const StateIndex& idx, const ConstVectorRef& z, double* r,
                                 SparseJacobian& J) const {
   double h[2];
   if (!line(x, idx, h, J)) return false;
@@ -101,7 +101,7 @@ void CameraLine::lineResidual(double z_rho, double z_gamma, const double* h, dou
   }
 }
 
-void CameraLine::residualInto(const Vector& z, const Vector& h, Vector& r) const {
+void CameraLine::residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const {
   r.resize(2);
   lineResidual(z(0), z(1), h.data(), r.data());
 }

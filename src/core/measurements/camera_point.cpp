@@ -28,7 +28,7 @@ bool CameraPoint::evaluate(const Vector& x, const StateIndex& idx, Vector& h, Ma
   return true;
 }
 
-bool CameraPoint::evaluateSparse(const Vector& x, const StateIndex& idx, const Vector& z, double* r,
+bool CameraPoint::evaluateSparse(const Vector& x, const StateIndex& idx, const ConstVectorRef& z, double* r,
                                  SparseJacobian& J) const {
   Vector2 uv_px;
   if (!project(x, idx, uv_px, J)) return false;

@@ -24,9 +24,9 @@ class CameraLine : public MeasurementModel {
 
   /// z - h with the sign ambiguity (rho, gamma) == (-rho, gamma + pi) resolved: the representation of h whose
   /// gamma is closest to z's is used, and the gamma difference is wrapped to (-pi, pi].
-  void residualInto(const Vector& z, const Vector& h, Vector& r) const override;
+  void residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const override;
   bool hasSparseJacobian() const override { return true; }
-  bool evaluateSparse(const Vector& x, const StateIndex& idx, const Vector& z, double* r,
+  bool evaluateSparse(const Vector& x, const StateIndex& idx, const ConstVectorRef& z, double* r,
                       SparseJacobian& J) const override;
 
   const Vector3& a_map_m() const { return a_map_m_; }

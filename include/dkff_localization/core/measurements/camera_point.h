@@ -19,7 +19,7 @@ class CameraPoint : public MeasurementModel {
   const char* name() const override { return "camera_point"; }
   bool evaluate(const Vector& x, const StateIndex& idx, Vector& h, Matrix& H) const override;
   bool hasSparseJacobian() const override { return true; }
-  bool evaluateSparse(const Vector& x, const StateIndex& idx, const Vector& z, double* r,
+  bool evaluateSparse(const Vector& x, const StateIndex& idx, const ConstVectorRef& z, double* r,
                       SparseJacobian& J) const override;
 
   const Vector3& landmark_map_m() const { return landmark_map_m_; }
