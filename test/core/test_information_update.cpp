@@ -37,7 +37,7 @@ Matrix randomSparseJacobian(std::mt19937& rng, int d, int n) {
 
 TEST(SmallCholesky, FactorSolveAndInverseMatchEigen) {
   std::mt19937 rng(3);
-  for (int n : {1, 2, 5, 13}) {
+  for (int n : {1, 2, 3, 4, 5, 7, 8, 13}) {  // odd and even sizes: the inverse runs in packets of two
     const Matrix A = randomSpd<Eigen::Dynamic>(rng, n);
     Matrix L = A;
     ASSERT_TRUE(small::choleskyInPlace(L.data(), n));
@@ -55,6 +55,10 @@ TEST(SmallCholesky, FactorSolveAndInverseMatchEigen) {
   ASSERT_TRUE(small::choleskyInPlace<13>(L13.data(), 13));
   const Eigen::Matrix<double, 13, 13> L13_eigen = A13.llt().matrixL();
   EXPECT_NEAR((L13.triangularView<Eigen::Lower>().toDenseMatrix() - L13_eigen).norm(), 0.0, 1e-12);
+  Eigen::Matrix<double, 13, 13> inv13, work13;
+  small::inverseFromCholesky<13>(L13.data(), 13, inv13.data(), work13.data());
+  EXPECT_NEAR((A13 * inv13 - Eigen::Matrix<double, 13, 13>::Identity()).norm(), 0.0, 1e-9);
+  EXPECT_EQ((inv13 - inv13.transpose()).norm(), 0.0);
 }
 
 TEST(SmallCholesky, RejectsIndefiniteAndNonFinite) {

@@ -5,6 +5,7 @@
 // ignored), so that the loops unroll for the fixed-size filters; Fixed = -1 (Eigen::Dynamic) uses n.
 #pragma once
 
+#include <Eigen/Core>
 #include <cmath>
 #include <utility>
 
@@ -70,39 +71,42 @@ inline void solveCholesky(const double* L, int n_runtime, double* b) {
   solveLowerTransposed<Fixed>(L, n, b);
 }
 
+/// y[0, len) += a x[0, len), by packets of two over len rounded up to even where that stays inside n (the
+/// entry past len is then a zero of a triangular row, or one that is overwritten later).
+inline void axpyHead(double* y, const double* x, double a, int len, int n) {
+  using Pair = Eigen::Vector2d;
+  const int even = len + (len & 1) <= n ? len + (len & 1) : len - 1;
+  int c = 0;
+  for (; c < even; c += 2) Eigen::Map<Pair>(y + c) += a * Eigen::Map<const Pair>(x + c);
+  for (; c < len; ++c) y[c] += a * x[c];
+}
+
 /// A^-1 = L^-T L^-1 (full symmetric n x n, column-major) from the lower factor L. work: n * n doubles.
 template <int Fixed = -1>
 inline void inverseFromCholesky(const double* L, int n_runtime, double* inv, double* work) {
   const int n = Fixed > 0 ? Fixed : n_runtime;
-  // X = L^-1 (lower triangular) row by row, row i of X stored contiguously at work + i n:
-  // X(i, :) = (e_i - sum_{m < i} L(i, m) X(m, :)) / L(i, i). The rows are updated over their full length n
-  // (X(m, c) = 0 for c > m): about twice the multiply-adds of the triangle, but loops of a fixed length that
-  // vectorize and unroll, which is faster at n = 13 than the short triangular loops; one reciprocal pivot per
-  // row replaces a division per entry.
+  // X = L^-1 (lower triangular) row by row, row i of X stored contiguously at work + i n (zero beyond i):
+  // X(i, :) = (e_i - sum_{m < i} L(i, m) X(m, :)) / L(i, i), each row m only over its non-zero head [0, m]
+  // in packets of two; one reciprocal pivot per row replaces a division per entry.
   for (int i = 0; i < n; ++i) {
     double* row = work + i * n;
     for (int c = 0; c < n; ++c) row[c] = c == i ? 1.0 : 0.0;
-    for (int m = 0; m < i; ++m) {
-      const double l_im = L[m * n + i];
-      const double* row_m = work + m * n;
-      for (int c = 0; c < n; ++c) row[c] -= l_im * row_m[c];
-    }
+    for (int m = 0; m < i; ++m) axpyHead(row, work + m * n, -L[m * n + i], m + 1, n);
     const double inv_pivot = 1.0 / L[i * n + i];
-    for (int c = 0; c < n; ++c) row[c] *= inv_pivot;
+    for (int c = 0; c <= i; ++c) row[c] *= inv_pivot;
   }
-  // inv = X^T X, column j = sum over the rows m >= j of X(m, j) X(m, :)^T (X(m, i) = 0 for i > m), full
-  // length again; symmetric up to rounding of identical products in a different order, so mirrored.
+  // inv = X^T X: the upper triangle of column j is sum over the rows m >= j of X(m, j) X(m, 0..j)^T
+  // (X(m, i) = 0 for i > m), then mirrored into the lower one.
   for (int j = 0; j < n; ++j) {
     double* col_j = inv + j * n;
     for (int i = 0; i < n; ++i) col_j[i] = 0.0;
     for (int m = j; m < n; ++m) {
       const double* row_m = work + m * n;
-      const double x_mj = row_m[j];
-      for (int i = 0; i < n; ++i) col_j[i] += row_m[i] * x_mj;
+      axpyHead(col_j, row_m, row_m[j], j + 1, n);
     }
   }
   for (int j = 0; j < n; ++j) {
-    for (int i = j + 1; i < n; ++i) inv[i * n + j] = inv[j * n + i];
+    for (int i = j + 1; i < n; ++i) inv[j * n + i] = inv[i * n + j];
   }
 }
 
