@@ -53,14 +53,13 @@ colcon-check: setup
 	  -DCATKIN_ENABLE_TESTING=OFF -DPYTHON_EXECUTABLE=/usr/bin/python3
 
 # Every core benchmark once, then the fusion epochs as the figures in docs/PERFORMANCE.md are read: 15
-# repetitions of 0.1 s, mean / median / stddev / cv of thread CPU time (the machine's load makes single runs
-# jump by 10-40 %).
+# repetitions of 0.1 s, the minimum / median / maximum of thread CPU time (the machine's load makes single runs
+# jump by 10-40 %; the minimum is the steadier reading).
 CORE_BENCHMARK := $(WS)/devel/lib/dkff_localization/dkff_core_benchmark
 benchmark: build
 	$(CATKIN_MAKE) dkff_core_benchmark
 	$(CORE_BENCHMARK) --benchmark_min_time=0.2
-	$(CORE_BENCHMARK) --benchmark_filter=CoreEpoch --benchmark_repetitions=15 --benchmark_min_time=0.1 \
-	  --benchmark_report_aggregates_only=true
+	/usr/bin/python3 $(ROOT)/scripts/benchmark_epochs $(CORE_BENCHMARK) --repetitions 15 --min-time 0.1
 
 # A minute of simulated driving on the demo town, headless; summary printed, plots in .build/demo_output.
 demo: build
