@@ -146,7 +146,9 @@ class Faults(unittest.TestCase):
         c = self.monitor.counters("gps")
         self.assertGreater(c["rejected_gate"], before["rejected_gate"] + 10, "the offset was not rejected at first")
         t_offset = rospy.get_time() - 3.0
-        self.assertTrue(wait_for(follows_offset, 600.0, 0.2), "the persistent offset was never accepted")
+        # About 60 s of sim time (30 s of wall time at the launch file's rate 2) in the runs so far; 180 s of
+        # wall time stays inside the rostest's time-limit, so that a failure is this assertion, not a kill.
+        self.assertTrue(wait_for(follows_offset, 180.0, 0.2), "the persistent offset was never accepted")
         c2 = self.monitor.counters("gps")
         print("persistent GPS offset of %.0f m: followed after %.1f s, %d fixes gated out, excluded %s" % (
             offset_m, rospy.get_time() - t_offset, c2["rejected_gate"] - before["rejected_gate"], c2["excluded"]))
