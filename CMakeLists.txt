@@ -51,7 +51,7 @@ if(benchmark_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/benchmark/bench_core.
   install(TARGETS dkff_core_benchmark RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endif()
 
-catkin_install_python(PROGRAMS nodes/map_server scripts/benchmark_map_region
+catkin_install_python(PROGRAMS nodes/map_server scripts/benchmark_map_region scripts/benchmark_epochs
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS scripts/evaluate scripts/run_demo nodes/viz_helper
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
