@@ -34,9 +34,11 @@ motion:                     # process model (docs/MODEL.md); spectral densities 
   side_slip_psd: 0.01       # [m^2/s^3] body-lateral and body-vertical acceleration. [default 0.01]
   side_slip_time_constant: 0.5   # [s] the lateral/vertical body velocity relaxes to 0 with this. [default 0.5]
   yaw_accel_psd: 0.1        # [rad^2/s^3] skid: yaw acceleration (yaw-rate random walk). [default 0.1]
-  yaw_slip_psd: 0.01        # [rad^2/s^3] car: deviation of the yaw rate from the bicycle rate. [default 0.01]
-  yaw_slip_time_constant: 0.3    # [s] car: that deviation relaxes to 0 with this. [default 0.3]
-  steering_rate_psd: 0.01   # [rad^2/s] steering rate dphi/dt. [default 0.01]
+  yaw_slip_psd: 0.05        # [rad^2/s^3] car: deviation of the yaw rate from the bicycle rate (stationary
+                            # stddev sqrt(psd tau / 2) = 0.16 rad/s: steering latency, gain error, understeer;
+                            # docs/MODEL.md). [default 0.05]
+  yaw_slip_time_constant: 1.0    # [s] car: that deviation relaxes to 0 with this. [default 1.0]
+  steering_rate_psd: 0.1    # [rad^2/s] steering rate dphi/dt (urban turn-ins: 0.5 rad in about 1 s). [default 0.1]
   pitch_accel_psd: 0.0001   # [rad^2/s^3] 3d: deviation of the pitch rate from c0 v (eq 4). [default 0.0001]
   pitch_time_constant: 0.5  # [s] 3d: that deviation relaxes to 0 with this. [default 0.5]
   c1_psd: 1.0e-10           # [1/(m^4 s)] 3d: dc1/dt of the vertical clothoid (eq 3). [default 1e-10]
@@ -103,11 +105,19 @@ map:
 #             covariance_type is UNKNOWN]
 #   odometry: use_speed [true], use_yaw_rate [true], use_lateral_velocity [false], speed_variance [(m/s)^2, 0.01],
 #             yaw_rate_variance [(rad/s)^2, 0.001], lateral_velocity_variance [(m/s)^2, 0.01]
-#             (variances used where the twist covariance is zero = unknown)
+#             (variances used where the twist covariance is zero = unknown),
+#             estimate_scale [false: estimate the speed scale error s online, v_measured = (1 + s) v; applies to
+#             speed and lateral velocity; ~local_filters speed_scale], scale_stddev [0.02: prior stddev of s],
+#             scale_bound [0.1: |s - prior| clamp, in (0, 0.45]], scale_process_noise [1/s, 1e-8: random walk]
 #   imu:      use_yaw_rate [true], use_pitch_rate [true in 3d], use_longitudinal_accel [false], gravity [m/s^2,
 #             9.80665], yaw_rate_variance [0.001], pitch_rate_variance [0.001], accel_variance [(m/s^2)^2, 0.05]
 #             (where the covariance is zero), unmodelled_accel_variance [(m/s^2)^2, 0.5: the vehicle's own
-#             acceleration, which no state holds, added to the specific-force variance]
+#             acceleration, which no state holds, added to the specific-force variance],
+#             estimate_gyro_bias [false: estimate the yaw-rate bias b online, r_measured = r + b; ~local_filters
+#             gyro_bias], gyro_bias_stddev [rad/s, 0.01: prior stddev of b], gyro_bias_bound [rad/s, 0.1],
+#             gyro_bias_process_noise [(rad/s)^2/s, 1e-9: random walk]
+#   Calibration seeds: ~save_time_offsets writes `calibration_seeds: {input: value}` beside the time offsets
+#   (odometry: the scale factor 1 + s; imu: the bias [rad/s]); loaded over this file they are the priors.
 #   steering, road_height: no options (variances from the message; road_height needs model 3d)
 #   points3d: max_range [m, 60.0: landmarks this close to the sensor are association candidates when
 #             map_id = 0], max_candidates [30]

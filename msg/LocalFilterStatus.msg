@@ -12,3 +12,7 @@ float64 consistency            # local-vs-master chi-square statistic of the las
 bool excluded                  # true while fault exclusion keeps this filter out of the fusion
 float64 time_offset            # [s] applied time offset (fixed or estimated)
 float64 time_offset_stddev     # [s] standard deviation of an online estimated offset; 0 when fixed
+float64 speed_scale            # odometry: speed scale factor (measured / true speed), estimated with estimate_scale; 1 otherwise
+float64 speed_scale_stddev     # its standard deviation; 0 when not estimated
+float64 gyro_bias              # [rad/s] imu: yaw-rate bias (measured - true), estimated with estimate_gyro_bias; 0 otherwise
+float64 gyro_bias_stddev       # [rad/s] its standard deviation; 0 when not estimated

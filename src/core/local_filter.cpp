@@ -61,12 +61,22 @@ bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& 
   Workspace& w = workspace(d);
   if (!mm.evaluateAtPrior(x, M, idx, w.h, w.H, w.R_model)) return false;
   if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
-  if (w.R_model.size() != 0) {
-    if (w.R_model.rows() != d || w.R_model.cols() != d) return false;
-    w.R_total = m.R + w.R_model;
-  }
+  if (w.R_model.size() != 0 && (w.R_model.rows() != d || w.R_model.cols() != d)) return false;
   mm.residualInto(m.z, w.h, w.r);
   if (w.r.size() != d) return false;
+  // Rows compared with -h (an equivalent form of h, e.g. a flipped Hesse line): their Jacobian is -H.
+  if (const std::uint32_t flips = mm.residualRowFlips(m.z, w.h)) {
+    for (int k = 0; k < d; ++k) {
+      if ((flips >> k) & 1u) {
+        w.H.row(k) = -w.H.row(k);
+        if (w.R_model.size() != 0) {  // S R_model S
+          w.R_model.row(k) = -w.R_model.row(k);
+          w.R_model.col(k) = -w.R_model.col(k);
+        }
+      }
+    }
+  }
+  if (w.R_model.size() != 0) w.R_total = m.R + w.R_model;
   if (GatheredMeasurement<N>::supports(d, state_size_)) {
     // prepare() rejects non-finite H or r and an R that is not positive definite.
     gathered_ready_ = gathered_.prepare(w.H, noise(m, w), w.r);

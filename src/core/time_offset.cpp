@@ -43,47 +43,54 @@ std::string TimeOffsetConfig::validate() const {
   return "";
 }
 
-TimeOffsetMotionModel::TimeOffsetMotionModel(std::shared_ptr<const MotionModel> base,
-                                             std::vector<TimeOffsetConfig> offsets)
-    : base_(std::move(base)), offsets_(std::move(offsets)) {
-  if (!base_) throw std::invalid_argument("TimeOffsetMotionModel needs a base motion model");
+AugmentedMotionModel::AugmentedMotionModel(std::shared_ptr<const MotionModel> base,
+                                           std::vector<TimeOffsetConfig> offsets,
+                                           std::vector<CalibrationConfig> calibrations)
+    : base_(std::move(base)), offsets_(std::move(offsets)), calibrations_(std::move(calibrations)) {
+  if (!base_) throw std::invalid_argument("AugmentedMotionModel needs a base motion model");
   for (std::size_t j = 0; j < offsets_.size(); ++j) {
     const std::string error = offsets_[j].validate();
     if (!error.empty()) throw std::invalid_argument("time offset " + std::to_string(j) + ": " + error);
   }
+  for (std::size_t j = 0; j < calibrations_.size(); ++j) {
+    const std::string error = calibrations_[j].validate();
+    if (!error.empty()) throw std::invalid_argument("calibration " + std::to_string(j) + ": " + error);
+  }
   for (const TimeOffsetConfig& c : offsets_) observability_.emplace_back(c.observability_probability);
   index_ = base_->index();
-  index_.size = base_->size() + numOffsets();
+  index_.size = base_->size() + numOffsets() + numCalibrations();
 }
 
-double TimeOffsetMotionModel::observabilityThreshold(int j, int dof) const {
+double AugmentedMotionModel::observabilityThreshold(int j, int dof) const {
   const ChiSquareGate& gate = observability_.at(j);
   return gate.enabled() ? gate.threshold(dof) : 0.0;
 }
 
-void TimeOffsetMotionModel::predict(Vector& x, double dt_s, Matrix& F, Matrix& Q) const {
+void AugmentedMotionModel::predict(Vector& x, double dt_s, Matrix& F, Matrix& Q) const {
   const int n = baseSize();
   const int k = numOffsets();
+  const int total = index_.size;
   Vector xb = x.head(n);
   Matrix Fb, Qb;
   base_->predict(xb, dt_s, Fb, Qb);
   x.head(n) = xb;
-  F.setIdentity(n + k, n + k);
-  Q.setZero(n + k, n + k);
+  F.setIdentity(total, total);
+  Q.setZero(total, total);
   F.topLeftCorner(n, n) = Fb;
   Q.topLeftCorner(n, n) = Qb;
   const double dt = (std::isfinite(dt_s) && dt_s > 0.0) ? dt_s : 0.0;
   for (int j = 0; j < k; ++j) Q(n + j, n + j) = offsets_[j].process_noise_s2_per_s * dt;
+  for (int j = 0; j < numCalibrations(); ++j) Q(n + k + j, n + k + j) = calibrations_[j].process_noise * dt;
 }
 
-Vector TimeOffsetMotionModel::difference(const Vector& a, const Vector& b) const {
+Vector AugmentedMotionModel::difference(const Vector& a, const Vector& b) const {
   const int n = baseSize();
   Vector d = a - b;
   d.head(n) = base_->difference(a.head(n), b.head(n));
   return d;
 }
 
-void TimeOffsetMotionModel::normalize(Vector& x) const {
+void AugmentedMotionModel::normalize(Vector& x) const {
   const int n = baseSize();
   Vector xb = x.head(n);
   base_->normalize(xb);
@@ -93,9 +100,14 @@ void TimeOffsetMotionModel::normalize(Vector& x) const {
     double& d = x(n + j);
     d = std::isfinite(d) ? std::clamp(d, c.prior_s - c.bound_s, c.prior_s + c.bound_s) : c.prior_s;
   }
+  for (int j = 0; j < numCalibrations(); ++j) {
+    const CalibrationConfig& c = calibrations_[j];
+    double& v = x(calibrationIndex(j));
+    v = std::isfinite(v) ? std::clamp(v, c.prior - c.bound, c.prior + c.bound) : c.prior;
+  }
 }
 
-void TimeOffsetMotionModel::augment(const Vector& x, const Matrix& P, Vector& x_aug, Matrix& P_aug) const {
+void AugmentedMotionModel::augment(const Vector& x, const Matrix& P, Vector& x_aug, Matrix& P_aug) const {
   const int n = baseSize();
   if (x.size() != n || P.rows() != n || P.cols() != n) {
     x_aug = x;
@@ -103,13 +115,17 @@ void TimeOffsetMotionModel::augment(const Vector& x, const Matrix& P, Vector& x_
     return;
   }
   const int k = numOffsets();
-  x_aug.resize(n + k);
+  x_aug.resize(index_.size);
   x_aug.head(n) = x;
-  P_aug.setZero(n + k, n + k);
+  P_aug.setZero(index_.size, index_.size);
   P_aug.topLeftCorner(n, n) = P;
   for (int j = 0; j < k; ++j) {
     x_aug(n + j) = offsets_[j].prior_s;
     P_aug(n + j, n + j) = offsets_[j].prior_stddev_s * offsets_[j].prior_stddev_s;
+  }
+  for (int j = 0; j < numCalibrations(); ++j) {
+    x_aug(calibrationIndex(j)) = calibrations_[j].prior;
+    P_aug(calibrationIndex(j), calibrationIndex(j)) = calibrations_[j].prior_stddev * calibrations_[j].prior_stddev;
   }
 }
 

@@ -46,10 +46,12 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
 
   for (const auto& line : msg.lines) {
     // (rho, gamma) and (-rho, gamma + pi) are the same line: a detector whose line passes near the principal
-    // point may report a slightly negative rho; take the equivalent form (the covariance is unchanged).
+    // point may report a slightly negative rho; take the equivalent form, whose covariance is S R S with
+    // S = diag(-1, 1) (the rho-gamma correlation changes sign).
     const bool flip = line.rho < 0.0;
     const core::Vector2 z(flip ? -line.rho : line.rho, core::wrapAngle(flip ? line.gamma + M_PI : line.gamma));
-    const Eigen::Matrix2d R = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(line.covariance.data());
+    Eigen::Matrix2d R = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(line.covariance.data());
+    if (flip) R(0, 1) = -R(0, 1), R(1, 0) = -R(1, 0);
     if (!z.allFinite() || !isSymmetricPositiveDefinite(R)) {
       ++c.rejected_items;
       c.problem = "image line with non-finite rho or gamma, or covariance not SPD";

@@ -39,6 +39,12 @@ void fillInputDiagnostics(const LocalizerCore& core, std::size_t input, double n
   core.timeOffset(input, offset_s, offset_stddev_s);
   stat.add("time offset [s]", offset_s);
   stat.add("time offset stddev [s] (0: fixed)", offset_stddev_s);
+  double calibration = 0.0, calibration_stddev = 0.0;
+  if (core.calibration(input, calibration, calibration_stddev)) {
+    const bool scale = p.estimate_scale;
+    stat.add(scale ? "speed scale factor (measured / true)" : "gyro bias [rad/s]", calibration);
+    stat.add(scale ? "speed scale factor stddev" : "gyro bias stddev [rad/s]", calibration_stddev);
+  }
   stat.add("last problem", s.last_problem);
 }
 

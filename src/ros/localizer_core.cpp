@@ -23,40 +23,31 @@ std::shared_ptr<const core::MotionModel> makeModel(const LocalizerParams& p) {
   return std::make_shared<core::Filter2D>(p.motion);
 }
 
-// The vehicle model augmented with one offset state per input that estimates its time offset (issue 8).
-std::shared_ptr<const core::TimeOffsetMotionModel> makeTimeOffsetModel(const LocalizerParams& p) {
-  std::vector<core::TimeOffsetConfig> offsets;
-  for (const auto& in : p.inputs) {
-    if (in.estimate_time_offset) offsets.push_back(in.time_offset_estimation);
-  }
-  if (offsets.empty()) return nullptr;
-  return std::make_shared<core::TimeOffsetMotionModel>(makeModel(p), offsets);
-}
-
 }  // namespace
+
+std::shared_ptr<const core::MotionModel> makeVehicleModel(const LocalizerParams& p) { return makeModel(p); }
+
 
 LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<const tf2::BufferCore> tf,
                              LogSink log)
     : params_(params),
       tf_(std::move(tf)),
       log_(std::move(log)),
-      time_offsets_(makeTimeOffsetModel(params)),
+      time_offsets_(makeAugmentedModel(params)),
       dkff_(std::make_unique<core::Dkff>(
           time_offsets_ ? std::shared_ptr<const core::MotionModel>(time_offsets_) : makeModel(params), params.dkff)),
       initializer_(params.initialization,
                    time_offsets_ ? time_offsets_->base().index() : dkff_->motionModel().index()) {
   if (!tf_) throw std::invalid_argument("LocalizerCore needs a tf2 buffer");
+  int offsets = 0, calibrations = 0;  // in input order, as makeAugmentedModel() appends them
   for (const auto& in : params_.inputs) {
     InputSlot slot;
     slot.params = in;
     // centralized: one local filter for every input, i.e. a centralized EKF (docs/EVALUATION.md).
     const bool shared = params_.centralized && !inputs_.empty();
     slot.filter_id = shared ? inputs_.front().filter_id : dkff_->addLocalFilter(in.filter);
-    if (in.estimate_time_offset) {
-      int j = 0;
-      for (const auto& other : inputs_) j += other.offset_state >= 0 ? 1 : 0;
-      slot.offset_state = time_offsets_->offsetIndex(j);
-    }
+    if (in.estimate_time_offset) slot.offset_state = time_offsets_->offsetIndex(offsets++);
+    if (in.estimate_scale || in.estimate_gyro_bias) slot.calibration_state = time_offsets_->calibrationIndex(calibrations++);
     inputs_.push_back(std::move(slot));
   }
   if (!params_.gps_origin.projection.empty()) {
@@ -202,7 +193,7 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     return;
   }
   for (auto& m : c.measurements) {
-    if (time_offsets_) core::wrapForTimeOffsets(m, time_offsets_, slot.offset_state);
+    wrapForAugmentedState(slot, m);
     if (!dkff_->addMeasurement(slot.filter_id, t_s, std::move(m))) {
       std::ostringstream s;
       s << "measurement dropped by the filter (time " << t_s << " s, filter time " << dkff_->time()
@@ -442,21 +433,6 @@ bool LocalizerCore::odometry(double t_s, nav_msgs::Odometry& out) const {
   return true;
 }
 
-void LocalizerCore::timeOffset(std::size_t input, double& offset_s, double& stddev_s) const {
-  const InputSlot& slot = inputs_.at(input);
-  offset_s = slot.params.time_offset_s;
-  stddev_s = 0.0;
-  if (slot.offset_state < 0) return;
-  if (!initialized()) {
-    stddev_s = slot.params.time_offset_estimation.prior_stddev_s;
-    offset_s += slot.params.time_offset_estimation.prior_s;
-    return;
-  }
-  const int k = slot.offset_state;
-  offset_s += dkff_->state()(k);
-  stddev_s = std::sqrt(std::max(dkff_->covariance()(k, k), 0.0));
-}
-
 LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const {
   LocalFilterStatusArray out;
   out.header.stamp = stamp;
@@ -475,7 +451,14 @@ LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const
     f.nis_average = s.nis_average;
     f.consistency = s.consistency;
     f.excluded = s.excluded;
-    timeOffset(static_cast<std::size_t>(&slot - inputs_.data()), f.time_offset, f.time_offset_stddev);
+    const std::size_t i = static_cast<std::size_t>(&slot - inputs_.data());
+    timeOffset(i, f.time_offset, f.time_offset_stddev);
+    f.speed_scale = 1.0;
+    double value = 0.0, stddev = 0.0;
+    if (calibration(i, value, stddev)) {
+      (slot.params.estimate_scale ? f.speed_scale : f.gyro_bias) = value;
+      (slot.params.estimate_scale ? f.speed_scale_stddev : f.gyro_bias_stddev) = stddev;
+    }
     out.filters.push_back(f);
   }
   return out;

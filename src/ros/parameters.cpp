@@ -135,6 +135,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.speed_variance = r.getPositive("speed_variance", p.speed_variance);
       p.yaw_rate_variance = r.getPositive("yaw_rate_variance", p.yaw_rate_variance);
       p.lateral_velocity_variance = r.getPositive("lateral_velocity_variance", p.lateral_velocity_variance);
+      loadCalibrationParams(r, p);
       break;
     case InputType::kImu:
       p.use_yaw_rate = r.getBool("use_yaw_rate", p.use_yaw_rate);
@@ -152,6 +153,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.pitch_rate_variance = r.getPositive("pitch_rate_variance", p.pitch_rate_variance);
       p.accel_variance = r.getPositive("accel_variance", p.accel_variance);
       p.unmodelled_accel_variance = r.getNonNegative("unmodelled_accel_variance", p.unmodelled_accel_variance);
+      loadCalibrationParams(r, p);
       break;
     case InputType::kSteering:
       break;
@@ -243,6 +245,9 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   const ParamReader seeds = r.child("time_offset_seeds");
   applyTimeOffsetSeeds(seeds, p.inputs);
   collect(seeds);
+  const ParamReader calibration_seeds = r.child("calibration_seeds");
+  applyCalibrationSeeds(calibration_seeds, p.inputs);
+  collect(calibration_seeds);
   p.time_offsets_file = r.getString("time_offsets_file", p.time_offsets_file);
 
   const std::string& imu_name = p.initialization.heading_from_imu;

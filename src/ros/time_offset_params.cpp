@@ -11,6 +11,17 @@
 
 namespace dkff_localization {
 
+namespace {
+
+// A YAML double-quoted key: an input name may be any string.
+std::string yamlQuoted(const std::string& name) {
+  std::string q = "\"";
+  for (char c : name) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
 void loadTimeOffsetParams(const ParamReader& r, InputParams& p) {
   p.time_offset_s = r.getDouble("time_offset", p.time_offset_s);
   if (!std::isfinite(p.time_offset_s) || std::abs(p.time_offset_s) > 10.0) {
@@ -53,16 +64,24 @@ std::string timeOffsetSeedsYaml(const LocalizerCore& core, double stamp_s) {
     double offset_s = 0.0, stddev_s = 0.0;
     core.timeOffset(i, offset_s, stddev_s);
     if (!std::isfinite(offset_s)) offset_s = in.time_offset_s;  // never write a NaN seed
-    // Names are quoted (YAML double-quoted style): an input name may be any string.
-    std::string name;
-    for (char c : in.name) name += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
-    out << "  \"" << name << "\": " << offset_s << "  # ";
+    out << "  " << yamlQuoted(in.name) << ": " << offset_s << "  # ";
     if (in.estimate_time_offset) {
       out << "estimated, stddev " << stddev_s << " s";
     } else {
       out << "fixed";
     }
     out << "\n";
+  }
+  // Calibrations (calibration_params.cpp): the odometry speed scale factor, the IMU gyro bias [rad/s].
+  bool header = false;
+  for (std::size_t i = 0; i < core.numInputs(); ++i) {
+    double value = 0.0, stddev = 0.0;
+    if (!core.calibration(i, value, stddev) || !std::isfinite(value)) continue;
+    if (!header) out << "calibration_seeds:\n";
+    header = true;
+    const InputParams& in = core.params().inputs[i];
+    out << "  " << yamlQuoted(in.name) << ": " << value << "  # "
+        << (in.estimate_scale ? "speed scale factor" : "gyro bias [rad/s]") << ", stddev " << stddev << "\n";
   }
   return out.str();
 }

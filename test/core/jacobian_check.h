@@ -87,8 +87,14 @@ inline ::testing::AssertionResult sparseEvaluationMatches(const MeasurementModel
     }
     Matrix dense;
     J.toDense(d, idx.size, dense);
-    if (!(dense.array() == H.array()).all()) {
-      return ::testing::AssertionFailure() << "sparse H\n" << dense << "\nagainst evaluate()'s\n" << H;
+    // Rows whose residual compares z with -h (residualRowFlips) carry -H.
+    Matrix expected_H = H;
+    const std::uint32_t flips = model.residualRowFlips(z, h);
+    for (int a = 0; a < d; ++a) {
+      if ((flips >> a) & 1u) expected_H.row(a) = -expected_H.row(a);
+    }
+    if (!(dense.array() == expected_H.array()).all()) {
+      return ::testing::AssertionFailure() << "sparse H\n" << dense << "\nagainst evaluate()'s\n" << expected_H;
     }
     const Vector expected = model.residual(z, h);
     for (int a = 0; a < d; ++a) {

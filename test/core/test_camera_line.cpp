@@ -4,6 +4,8 @@
 #include <random>
 
 #include "camera_fixture.h"
+#include "dkff_localization/core/dkff.h"
+#include "dkff_localization/core/filter3d.h"
 #include "dkff_localization/core/measurements/camera_line.h"
 #include "jacobian_check.h"
 
@@ -106,11 +108,13 @@ TEST(CameraLine, ResidualResolvesTheSignAmbiguity) {
   // The same line written as (-rho, gamma + pi) is no innovation at all.
   EXPECT_NEAR(line.residual(Vector2(-120.0, 0.4 + M_PI), h).norm(), 0.0, 1e-12);
   EXPECT_NEAR(line.residual(Vector2(-120.0, 0.4 - M_PI), h).norm(), 0.0, 1e-12);
-  // Near rho = 0 the measured line may come with the opposite gamma: the residual stays small, and is that of
-  // the equivalent measurement (-0.5, 0.41) against h, consistent with h's Jacobian.
-  const Vector r = line.residual(Vector2(0.5, -M_PI + 0.41), Vector2(0.3, 0.4));
-  EXPECT_NEAR(r(0), -0.8, 1e-12);
+  // Near rho = 0 the measured line may come with the opposite gamma: the residual stays small. It compares z
+  // with h's other form (-0.3, 0.4 - pi), so that z keeps its covariance; the rho row's Jacobian is then -H.
+  const Vector2 z(0.5, -M_PI + 0.41), h_near(0.3, 0.4);
+  const Vector r = line.residual(z, h_near);
+  EXPECT_NEAR(r(0), 0.8, 1e-12);
   EXPECT_NEAR(r(1), 0.01, 1e-12);
+  EXPECT_EQ(line.residualRowFlips(z, h_near), 1u);
 }
 
 TEST(CameraLine, GammaDifferenceWrapsNearPi) {
@@ -184,4 +188,74 @@ TEST(CameraLine, BadInputIsRejected) {
   // Both endpoints equal: no line at all.
   EXPECT_FALSE(
       CameraLine(testCamera(), Vector3(10, 1, 0), Vector3(10, 1, 0)).evaluate(Vector::Zero(13), idx, h, H));
+}
+
+// (rho, gamma) and (-rho, gamma + pi) describe the same image line; the second form's covariance is S R S with
+// S = diag(-1, 1). Fused in either form, with a correlated R (a segment fitted to noisy endpoints), the
+// posterior must be the same: through the dense path (a wrapper without a sparse Jacobian) and the sparse one.
+TEST(CameraLine, FlippedHesseFormWithCorrelatedCovarianceGivesTheSameUpdate) {
+  const auto model = std::make_shared<Filter3D>();
+  const StateIndex& idx = model->index();
+  const auto cam = testCamera();
+  Vector x0 = Vector::Zero(idx.size);
+  x0(idx.vx) = 5.0;
+  // A lane marking 1.5 m to the left, seen over 5-25 m: a steep image line with rho of a few hundred px.
+  const auto line = std::make_shared<CameraLine>(cam, Vector3(6.5, 1.5, 0.0), Vector3(26.5, 1.5, 0.0));
+  Vector h;
+  Matrix H;
+  ASSERT_TRUE(line->evaluate(x0, idx, h, H));
+  Eigen::Matrix2d R;
+  R << 4.0, 0.018, 0.018, 1e-4;  // correlation 0.9
+  const Vector2 z(h(0) + 3.0, h(1) - 0.004);
+  const Vector2 z_flipped(-z(0), wrapAngle(z(1) + M_PI));
+  Eigen::Matrix2d R_flipped = R;
+  R_flipped(0, 1) = R_flipped(1, 0) = -R(0, 1);
+
+  // A model without a sparse Jacobian around the same line: the local filter's dense path.
+  struct Dense : MeasurementModel {
+    explicit Dense(MeasurementModelPtr m) : inner(std::move(m)) {}
+    int dimension() const override { return 2; }
+    const char* name() const override { return "dense_line"; }
+    bool evaluate(const Vector& x, const StateIndex& i, Vector& hv, Matrix& Hv) const override {
+      return inner->evaluate(x, i, hv, Hv);
+    }
+    void residualInto(const ConstVectorRef& zv, const Vector& hv, Vector& r) const override {
+      inner->residualInto(zv, hv, r);
+    }
+    std::uint32_t residualRowFlips(const ConstVectorRef& zv, const Vector& hv) const override {
+      return inner->residualRowFlips(zv, hv);
+    }
+    MeasurementModelPtr inner;
+  };
+  const auto dense = std::make_shared<Dense>(line);
+
+  auto fuse = [&](const MeasurementModelPtr& mm, const Vector2& zv, const Eigen::Matrix2d& Rv, Vector& x,
+                  Matrix& P) {
+    Dkff dkff(model);
+    LocalFilterConfig lc;
+    lc.name = "lines";
+    lc.gate_probability = 0.0;
+    dkff.addLocalFilter(lc);
+    ASSERT_TRUE(dkff.initialize(0.0, x0, Matrix::Identity(idx.size, idx.size) * 0.01));
+    ASSERT_TRUE(dkff.addMeasurement(0, 0.0, Measurement{{mm}, zv, Rv}));
+    dkff.processUntil(0.0);
+    x = dkff.state();
+    P = dkff.covariance();
+  };
+  for (const MeasurementModelPtr& mm : {MeasurementModelPtr(line), MeasurementModelPtr(dense)}) {
+    Vector xa, xb;
+    Matrix Pa, Pb;
+    fuse(mm, z, R, xa, Pa);
+    fuse(mm, z_flipped, R_flipped, xb, Pb);
+    EXPECT_GT((xa - x0).norm(), 1e-4) << mm->name();  // the update moved the state
+    EXPECT_LT((xa - xb).norm(), 1e-9) << mm->name();
+    EXPECT_LT((Pa - Pb).norm(), 1e-12) << mm->name();
+  }
+  // The flipped form is compared with the flipped prediction; the residual is z - S h' and S H its Jacobian.
+  Vector r;
+  line->residualInto(z_flipped, h, r);
+  EXPECT_EQ(line->residualRowFlips(z_flipped, h), 1u);
+  EXPECT_EQ(line->residualRowFlips(z, h), 0u);
+  EXPECT_NEAR(r(0), -(z(0) - h(0)), 1e-9);
+  EXPECT_NEAR(r(1), z(1) - h(1), 1e-12);
 }

@@ -1,6 +1,7 @@
 // Interface of the measurement models: one file per model under core/measurements/.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -56,6 +57,13 @@ class MeasurementModel {
   /// Innovation r = z - h in this measurement's convention (angle wrap, line sign ambiguity), written into r
   /// (resized; no allocation once r has the size: the local filters call it per measurement and epoch).
   virtual void residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const { r = z - h; }
+  /// Rows k (bit k) whose residual compares z with -h_k rather than h_k (an equivalent form of the prediction,
+  /// e.g. a Hesse line's (-rho, gamma + pi)): their Jacobian is -H_k, and the local filters negate those rows
+  /// of H (and of a model-error covariance) so that z keeps its own R. 0 for most models.
+  virtual std::uint32_t residualRowFlips(const ConstVectorRef& z, const Vector& h) const {
+    (void)z, (void)h;
+    return 0;
+  }
 
   /// Whether evaluateSparse() is implemented: the local filters then call it instead of evaluateAtPrior()
   /// and residualInto() (so a model that overrides evaluateAtPrior() must not implement it).

@@ -29,10 +29,12 @@ struct MotionParams {
 
   // Heading.
   double yaw_accel_psd_rad2_s3 = 0.1;  ///< [rad^2/s^3] skid: white yaw acceleration (yaw rate random walk)
-  double yaw_slip_psd_rad2_s3 =
-      0.01;  ///< [rad^2/s^3] car: drives the yaw-rate deviation from the bicycle rate
-  double yaw_slip_time_constant_s = 0.3;   ///< [s] car: the deviation relaxes to 0 with this time constant
-  double steering_rate_psd_rad2_s = 0.01;  ///< [rad^2/s] white steering rate dphi/dt (phi is a random walk)
+  /// [rad^2/s^3] car: drives the yaw-rate deviation from the bicycle rate; with the time constant below its
+  /// stationary stddev is sqrt(psd tau / 2) = 0.16 rad/s (steering latency, gain and understeer errors of a
+  /// real car in urban turns, docs/MODEL.md "Default noise").
+  double yaw_slip_psd_rad2_s3 = 0.05;
+  double yaw_slip_time_constant_s = 1.0;  ///< [s] car: the deviation relaxes to 0 with this time constant
+  double steering_rate_psd_rad2_s = 0.1;  ///< [rad^2/s] white steering rate dphi/dt (phi is a random walk)
 
   // Vertical (Filter3D only): dalpha/dt = alpha_rate = c0 v + deviation (eq 4), dc0/dt = c1 v, dc1/dt = noise
   // (eq 3).

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "dkff_localization/core/calibration.h"
 #include "dkff_localization/core/gating.h"
 #include "dkff_localization/core/measurement_model.h"
 #include "dkff_localization/core/motion_model.h"
@@ -44,18 +45,20 @@ struct TimeOffsetConfig {
   std::string validate() const;
 };
 
-/// The vehicle model augmented with offsets.size() time-offset states appended after the vehicle states.
-class TimeOffsetMotionModel : public MotionModel {
+/// The vehicle model augmented with nuisance states appended after the vehicle states: offsets.size()
+/// time offsets, then calibrations.size() calibration states (calibration.h). Each is a bounded random walk.
+class AugmentedMotionModel : public MotionModel {
  public:
   /// Throws std::invalid_argument for a null base or an invalid config.
-  TimeOffsetMotionModel(std::shared_ptr<const MotionModel> base, std::vector<TimeOffsetConfig> offsets);
+  AugmentedMotionModel(std::shared_ptr<const MotionModel> base, std::vector<TimeOffsetConfig> offsets,
+                       std::vector<CalibrationConfig> calibrations = {});
 
   const StateIndex& index() const override { return index_; }
-  std::string name() const override { return base_->name() + "+time_offsets"; }
-  /// The base prediction on the vehicle states; the offsets are a random walk (F = 1, Q = q dt).
+  std::string name() const override { return base_->name() + "+augmented"; }
+  /// The base prediction on the vehicle states; the nuisance states are random walks (F = 1, Q = q dt).
   void predict(Vector& x, double dt_s, Matrix& F, Matrix& Q) const override;
   Vector difference(const Vector& a, const Vector& b) const override;
-  /// The base normalization; offsets clamped to prior +- bound (non-finite ones reset to the prior).
+  /// The base normalization; nuisance states clamped to prior +- bound (non-finite ones reset to the prior).
   void normalize(Vector& x) const override;
 
   const MotionModel& base() const { return *base_; }
@@ -65,19 +68,27 @@ class TimeOffsetMotionModel : public MotionModel {
   /// State index of offset j.
   int offsetIndex(int j) const { return base_->size() + j; }
   const TimeOffsetConfig& offset(int j) const { return offsets_.at(j); }
+  int numCalibrations() const { return static_cast<int>(calibrations_.size()); }
+  /// State index of calibration j.
+  int calibrationIndex(int j) const { return base_->size() + numOffsets() + j; }
+  const CalibrationConfig& calibration(int j) const { return calibrations_.at(j); }
   /// The significance threshold of offset j's column for a dof-dimensional measurement (0: always used).
   double observabilityThreshold(int j, int dof) const;
 
-  /// Extends a vehicle state and covariance (base size) with the offsets' priors (uncorrelated). Inputs
-  /// already of the augmented size are returned unchanged.
+  /// Extends a vehicle state and covariance (base size) with the nuisance states' priors (uncorrelated).
+  /// Inputs already of the augmented size are returned unchanged.
   void augment(const Vector& x, const Matrix& P, Vector& x_aug, Matrix& P_aug) const;
 
  private:
   std::shared_ptr<const MotionModel> base_;
   std::vector<TimeOffsetConfig> offsets_;
+  std::vector<CalibrationConfig> calibrations_;
   std::vector<ChiSquareGate> observability_;  ///< per offset: the quantiles of observability_probability
-  StateIndex index_;  ///< the base layout with size = base size + offsets
+  StateIndex index_;  ///< the base layout with size = base size + offsets + calibrations
 };
+
+/// The former name, from when the offsets were the only nuisance states.
+using TimeOffsetMotionModel = AugmentedMotionModel;
 
 /// Rate of change f(x) = dx/dt of the vehicle state under the model (finite difference of predict over a
 /// short step, angle components through difference()); with rate_jacobian, also df/dx = (F - I) / step.
@@ -102,6 +113,9 @@ class TimeShiftedModel : public MeasurementModel {
                        Matrix& H, Matrix& R_model) const override;
   void residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const override {
     inner_->residualInto(z, h, r);
+  }
+  std::uint32_t residualRowFlips(const ConstVectorRef& z, const Vector& h) const override {
+    return inner_->residualRowFlips(z, h);
   }
 
   const MeasurementModel& inner() const { return *inner_; }

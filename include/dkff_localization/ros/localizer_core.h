@@ -40,6 +40,9 @@ struct InputStats {
   std::string last_problem;
 };
 
+/// The vehicle motion model of the parameters (Filter3D or Filter2D with their profile).
+std::shared_ptr<const core::MotionModel> makeVehicleModel(const LocalizerParams& p);
+
 class LocalizerCore {
  public:
   enum class LogLevel { kInfo, kWarn, kError };
@@ -87,6 +90,10 @@ class LocalizerCore {
   /// An input's current time offset [s] (time_offset + the online estimate) and the estimate's standard
   /// deviation [s] (0 for a fixed offset; the prior's before initialization).
   void timeOffset(std::size_t input, double& offset_s, double& stddev_s) const;
+  /// An input's online calibration (core/calibration.h, localizer_calibration.cpp): the odometry speed scale
+  /// factor 1 + s [-] or the IMU yaw-rate bias b [rad/s], and its standard deviation (the prior's before
+  /// initialization). False when the input estimates none.
+  bool calibration(std::size_t input, double& value, double& stddev) const;
   /// ~local_filters content.
   LocalFilterStatusArray filterStatus(const ros::Time& stamp) const;
 
@@ -104,6 +111,7 @@ class LocalizerCore {
     std::deque<Pending> pending;  ///< waiting for a transform
     InputStats stats;
     int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none
+    int calibration_state = -1;  ///< state index of its speed scale or gyro bias (calibration.h); -1: none
     std::deque<double> recent_stamps_s;  ///< the last few stamps received (duplicate detection)
   };
 
@@ -115,6 +123,10 @@ class LocalizerCore {
   template <class Msg, class Fn>
   void submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert);
   void apply(std::size_t input, Conversion c, double now_s);
+  /// Wraps a measurement of the slot's input for the augmented state: its time offset, its calibration.
+  void wrapForAugmentedState(const InputSlot& slot, core::Measurement& m) const;
+  /// The vehicle model augmented with the inputs' online time offsets and calibrations; null when none.
+  static std::shared_ptr<const core::AugmentedMotionModel> makeAugmentedModel(const LocalizerParams& p);
   void maybeInitializeAtPose(double stamp_s);
   /// The yaw rate [rad/s] a measurement of an odometry or IMU input carries, if it uses one.
   static std::optional<double> yawRateOf(const InputParams& p, const core::Measurement& m);
@@ -127,8 +139,8 @@ class LocalizerCore {
   LocalizerParams params_;
   std::shared_ptr<const tf2::BufferCore> tf_;
   LogSink log_;
-  /// The augmented motion model when an input estimates its time offset online, else null (declared before
-  /// dkff_, which is built from it).
+  /// The augmented motion model when an input estimates its time offset or a calibration online, else null
+  /// (declared before dkff_, which is built from it).
   std::shared_ptr<const core::TimeOffsetMotionModel> time_offsets_;
   std::unique_ptr<core::Dkff> dkff_;
   std::vector<InputSlot> inputs_;

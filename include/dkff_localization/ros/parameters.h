@@ -61,6 +61,11 @@ struct InputParams {
   double time_offset_s = 0.0;             ///< [s] fixed offset: measurement time = stamp + time_offset
   bool estimate_time_offset = false;      ///< estimate a further offset d online (time_offset_estimation)
   core::TimeOffsetConfig time_offset_estimation;  ///< prior, bound, process noise of d
+  // online calibration states (calibration.h, calibration_params.cpp)
+  bool estimate_scale = false;            ///< odometry: estimate the speed scale error s, v_meas = (1 + s) v
+  core::CalibrationConfig scale_estimation{core::CalibrationKind::kSpeedScale, 0.0, 0.02, 0.1, 1e-8};
+  bool estimate_gyro_bias = false;        ///< imu: estimate the yaw-rate bias b [rad/s], r_meas = r + b
+  core::CalibrationConfig gyro_bias_estimation{core::CalibrationKind::kYawRateBias, 0.0, 0.01, 0.1, 1e-9};
 };
 
 /// How the filter starts (issue 3: first GPS fix with heading from motion, or a configured pose).
@@ -145,6 +150,12 @@ core::MotionParams loadMotionParams(const ParamReader& r);
 
 /// An input's time_offset and time_offset_estimation keys (src/ros/time_offset_params.cpp).
 void loadTimeOffsetParams(const ParamReader& r, InputParams& p);
+/// An odometry input's estimate_scale and an imu input's estimate_gyro_bias keys (calibration_params.cpp).
+void loadCalibrationParams(const ParamReader& r, InputParams& p);
+/// The top-level `calibration_seeds` struct {input name: value}, written by ~save_time_offsets beside the
+/// time offsets: an odometry input's speed scale factor (1 + s), an imu input's gyro bias [rad/s]; each seed
+/// replaces its input's calibration prior.
+void applyCalibrationSeeds(const ParamReader& seeds, std::vector<InputParams>& inputs);
 
 /// The top-level `time_offset_seeds` struct {input name: offset [s]} (a file written by ~save_time_offsets,
 /// time_offset_seeds.h): each seed replaces its input's time_offset. Seeds of names that are no input stay

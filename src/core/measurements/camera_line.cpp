@@ -28,7 +28,9 @@ bool CameraLine::evaluateSparse(const Vector& x, const StateIndex& idx, const Co
                                 SparseJacobian& J) const {
   double h[2];
   if (!line(x, idx, h, J)) return false;
-  lineResidual(z(0), z(1), h, r);
+  if (lineResidual(z(0), z(1), h, r)) {
+    for (int j = 0; j < J.k; ++j) J.values[j][0] = -J.values[j][0];  // d(-rho)/dx: the flipped form's row
+  }
   return true;
 }
 
@@ -89,16 +91,22 @@ bool CameraLine::line(const Vector& x, const StateIndex& idx, double* h, SparseJ
   return check == 0.0;
 }
 
-void CameraLine::lineResidual(double z_rho, double z_gamma, const double* h, double* r) {
+bool CameraLine::lineResidual(double z_rho, double z_gamma, const double* h, double* r) {
   const double dgamma = wrapAngle(z_gamma - h[1]);
   if (std::abs(dgamma) <= 0.5 * M_PI) {
     r[0] = z_rho - h[0], r[1] = dgamma;
-  } else {
-    // z is the same line as (-rho, gamma + pi), whose gamma is the closer one: compare that form with h, so
-    // that the residual stays z' - h(x) with the Jacobian H of h (flipping h instead would need -H's rho
-    // row).
-    r[0] = -z_rho - h[0], r[1] = wrapAngle(z_gamma - h[1] - M_PI);
+    return false;
   }
+  // h's other form (-rho, gamma + pi) is the one closer to z: compare z with it, so that the residual keeps
+  // z's covariance R. (Flipping z instead, z' = (-rho, gamma - pi), would change its covariance to S R S with
+  // S = diag(-1, 1): wrong whenever rho and gamma are correlated, as they are for a segment fitted to noisy
+  // endpoints.)
+  r[0] = z_rho + h[0], r[1] = wrapAngle(z_gamma - h[1] - M_PI);
+  return true;
+}
+
+std::uint32_t CameraLine::residualRowFlips(const ConstVectorRef& z, const Vector& h) const {
+  return std::abs(wrapAngle(z(1) - h(1))) <= 0.5 * M_PI ? 0u : 1u;
 }
 
 void CameraLine::residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const {

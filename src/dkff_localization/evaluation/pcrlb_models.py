@@ -38,9 +38,9 @@ class MotionNoise:
     side_slip_psd: float = 0.01            # [m^2/s^3] body-lateral and body-vertical acceleration
     side_slip_time_constant_s: float = 0.5
     yaw_accel_psd: float = 0.1             # [rad^2/s^3] skid: yaw-rate random walk
-    yaw_slip_psd: float = 0.01             # [rad^2/s^3] car: yaw-rate deviation from the bicycle rate
-    yaw_slip_time_constant_s: float = 0.3
-    steering_rate_psd: float = 0.01        # [rad^2/s]
+    yaw_slip_psd: float = 0.05             # [rad^2/s^3] car: yaw-rate deviation from the bicycle rate
+    yaw_slip_time_constant_s: float = 1.0
+    steering_rate_psd: float = 0.1         # [rad^2/s]
     pitch_accel_psd: float = 1e-4          # [rad^2/s^3]
     pitch_time_constant_s: float = 0.5
     c1_psd: float = 1e-10                  # [1/(m^4 s)]

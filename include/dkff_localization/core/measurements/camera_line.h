@@ -24,7 +24,12 @@ class CameraLine : public MeasurementModel {
 
   /// z - h with the sign ambiguity (rho, gamma) == (-rho, gamma + pi) resolved: the representation of h whose
   /// gamma is closest to z's is used, and the gamma difference is wrapped to (-pi, pi].
+  /// z - h, where h is taken in the one of its two Hesse forms, (rho, gamma) or (-rho, gamma + pi), whose
+  /// gamma is closer to z's. In the flipped case the residual is z - S h' with S = diag(-1, 1): it keeps z's
+  /// covariance R (the detector's, correlated in rho and gamma) and its Jacobian is S H (residualRowFlips).
+  /// Flipping z instead would need S R S.
   void residualInto(const ConstVectorRef& z, const Vector& h, Vector& r) const override;
+  std::uint32_t residualRowFlips(const ConstVectorRef& z, const Vector& h) const override;
   bool hasSparseJacobian() const override { return true; }
   bool evaluateSparse(const Vector& x, const StateIndex& idx, const ConstVectorRef& z, double* r,
                       SparseJacobian& J) const override;
@@ -35,8 +40,8 @@ class CameraLine : public MeasurementModel {
  private:
   /// h = (rho, gamma) and H by its columns: the one implementation behind evaluate() and evaluateSparse().
   bool line(const Vector& x, const StateIndex& idx, double* h, SparseJacobian& J) const;
-  /// z - h with residualInto()'s sign and wrap rule.
-  static void lineResidual(double z_rho, double z_gamma, const double* h, double* r);
+  /// z - h with residualInto()'s sign and wrap rule; true when z was compared with the flipped form of h.
+  static bool lineResidual(double z_rho, double z_gamma, const double* h, double* r);
 
   std::shared_ptr<const CameraProjection> cam_;
   Vector3 a_map_m_, b_map_m_;

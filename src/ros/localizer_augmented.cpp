@@ -1,0 +1,75 @@
+// LocalizerCore's augmented state: the inputs' online time offsets (core/time_offset.h, docs/LATENCY.md) and
+// calibrations (core/calibration.h): odometry speed scale errors and IMU yaw-rate biases, appended after the
+// vehicle states in input order.
+#include <algorithm>
+#include <cmath>
+
+#include "dkff_localization/ros/localizer_core.h"
+
+namespace dkff_localization {
+
+std::shared_ptr<const core::AugmentedMotionModel> LocalizerCore::makeAugmentedModel(const LocalizerParams& p) {
+  std::vector<core::TimeOffsetConfig> offsets;
+  std::vector<core::CalibrationConfig> calibrations;
+  for (const auto& in : p.inputs) {
+    if (in.estimate_time_offset) offsets.push_back(in.time_offset_estimation);
+    if (in.estimate_scale) calibrations.push_back(in.scale_estimation);
+    if (in.estimate_gyro_bias) calibrations.push_back(in.gyro_bias_estimation);
+  }
+  if (offsets.empty() && calibrations.empty()) return nullptr;
+  return std::make_shared<core::AugmentedMotionModel>(makeVehicleModel(p), offsets, calibrations);
+}
+
+void LocalizerCore::wrapForAugmentedState(const InputSlot& slot, core::Measurement& m) const {
+  if (!time_offsets_) return;
+  core::wrapForTimeOffsets(m, time_offsets_, slot.offset_state);
+  if (slot.calibration_state < 0) return;
+  const InputParams& p = slot.params;
+  // The rows the calibration applies to, in the converters' z layouts: OdometryTwist (speed, yaw rate,
+  // lateral speed; the scale applies to both velocities), Imu (yaw rate, pitch rate, accel).
+  std::uint32_t rows = 0;
+  core::CalibrationKind kind = core::CalibrationKind::kSpeedScale;
+  if (p.type == InputType::kOdometry && p.estimate_scale) {
+    if (p.use_speed) rows |= 1u;
+    if (p.use_lateral_velocity) rows |= 1u << ((p.use_speed ? 1 : 0) + (p.use_yaw_rate ? 1 : 0));
+  } else if (p.type == InputType::kImu && p.estimate_gyro_bias && p.use_yaw_rate) {
+    kind = core::CalibrationKind::kYawRateBias;
+    rows = 1u;
+  }
+  if (rows != 0 && static_cast<int>(rows >> m.z.size()) == 0) {
+    core::wrapForCalibration(m, kind, slot.calibration_state, rows);
+  }
+}
+
+void LocalizerCore::timeOffset(std::size_t input, double& offset_s, double& stddev_s) const {
+  const InputSlot& slot = inputs_.at(input);
+  offset_s = slot.params.time_offset_s;
+  stddev_s = 0.0;
+  if (slot.offset_state < 0) return;
+  if (!initialized()) {
+    stddev_s = slot.params.time_offset_estimation.prior_stddev_s;
+    offset_s += slot.params.time_offset_estimation.prior_s;
+    return;
+  }
+  const int k = slot.offset_state;
+  offset_s += dkff_->state()(k);
+  stddev_s = std::sqrt(std::max(dkff_->covariance()(k, k), 0.0));
+}
+
+bool LocalizerCore::calibration(std::size_t input, double& value, double& stddev) const {
+  const InputSlot& slot = inputs_.at(input);
+  if (slot.calibration_state < 0) return false;
+  const core::CalibrationConfig& c =
+      slot.params.estimate_scale ? slot.params.scale_estimation : slot.params.gyro_bias_estimation;
+  value = c.prior;
+  stddev = c.prior_stddev;
+  if (initialized()) {
+    const int k = slot.calibration_state;
+    value = dkff_->state()(k);
+    stddev = std::sqrt(std::max(dkff_->covariance()(k, k), 0.0));
+  }
+  if (slot.params.estimate_scale) value += 1.0;  // the factor: measured / true speed
+  return true;
+}
+
+}  // namespace dkff_localization
