@@ -13,5 +13,6 @@ add_executable(dkff_replay
 target_link_libraries(dkff_replay ${PROJECT_NAME}_ros ${catkin_LIBRARIES} yaml-cpp)
 add_dependencies(dkff_replay ${PROJECT_NAME}_generate_messages_cpp)
 install(TARGETS dkff_replay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-catkin_install_python(PROGRAMS scripts/evaluate_latency scripts/reproduce_paper scripts/simulate_bag
+catkin_install_python(PROGRAMS scripts/evaluate_latency scripts/evaluate_real_roads scripts/reproduce_paper
+  scripts/simulate_bag
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

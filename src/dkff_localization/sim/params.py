@@ -19,6 +19,9 @@ class Section:
     def _name(self, key):
         return f"{self.where}.{key}" if self.where else key
 
+    def fail(self, key, problem):
+        raise ConfigError(f"{self._name(key)}: {problem}")
+
     def raw(self, key, default=None):
         self.used.add(key)
         return self.d.get(key, default)

@@ -20,6 +20,7 @@ from .route import load_lanelet_map, plan_route, route_polyline
 from .sensors import (GpsSensor, GroundTruthSensor, ImuSensor, RoadHeightSensor, SteeringSensor,
                       WheelOdometrySensor, sensor_rng)
 from .trajectory import RoutePath, Trajectory
+from .vehicle import DrivenTrajectory
 
 SENSOR_TYPES = {"gps": GpsSensor, "wheel_odometry": WheelOdometrySensor, "imu": ImuSensor,
                 "steering": SteeringSensor, "road_height": RoadHeightSensor, "lidar": LandmarkSensor3D,
@@ -86,6 +87,22 @@ class Scenario:
         if not isinstance(speed_changes, list) or not all(
                 isinstance(c, dict) and set(c) == {"at_m", "speed_mps"} for c in speed_changes):
             raise ConfigError("vehicle.speed_changes: must be a list of {at_m, speed_mps}")
+        vehicle_model = v.text("model", "path", ("path", "bicycle"))
+        stops = v.raw("stops", []) or []
+        if not isinstance(stops, list) or not all(
+                isinstance(c, dict) and set(c) == {"at_m", "duration_s"} for c in stops):
+            raise ConfigError("vehicle.stops: must be a list of {at_m, duration_s}")
+        b = v.section("bicycle")
+        bicycle = dict(lookahead_min_m=b.number("lookahead_min_m", 3.0, positive=True),
+                       lookahead_time_s=b.number("lookahead_time_s", 0.6, minimum=0.0),
+                       steering_rate_limit_radps=b.number("steering_rate_limit_radps", 0.6, positive=True),
+                       steering_time_constant_s=b.number("steering_time_constant_s", 0.1, minimum=0.0),
+                       max_steering_rad=b.number("max_steering_rad", 0.7, positive=True),
+                       understeer_k_s2pm2=b.number("understeer_k_s2pm2", 0.002, minimum=0.0),
+                       slip_rad_per_mps2=b.number("slip_rad_per_mps2", 0.004, minimum=0.0),
+                       step_s=b.number("step_s", 0.005, positive=True))
+        if vehicle_model == "path" and stops:
+            raise ConfigError("vehicle.stops: needs vehicle.model bicycle")
         motion = dict(wheelbase_m=wheelbase, speed_mps=speed,
                       initial_speed_mps=None if initial is None else v.number("initial_speed_mps", 0.0, minimum=0.0),
                       max_lateral_accel_mps2=v.number("max_lateral_accel_mps2", 2.0, positive=True),
@@ -103,7 +120,10 @@ class Scenario:
             laps = int(math.ceil((self.duration_s * top + 50.0) / max(lap_m, 1.0))) + 1
         path = RoutePath(polyline, closed=self.route_closed, laps=laps, elevation=self.elevation,
                          base_surface=self.base_surface, smoothing_m=smoothing_m)
-        self.trajectory = Trajectory(path, **motion)
+        if vehicle_model == "bicycle":
+            self.trajectory = DrivenTrajectory(path, self.duration_s, stops=stops, **motion, **bicycle)
+        else:
+            self.trajectory = Trajectory(path, **motion)
         if self.base_surface is not None:
             gap = np.max(np.abs(polyline[:, 2] - self.base_surface.height(polyline[:, 0], polyline[:, 1])))
             if gap > 0.05:
@@ -147,7 +167,7 @@ class Scenario:
         """Yields (publish_time [s], Measurement or None for a clock tick) in time order up to the duration.
 
         Sensors sample at k / rate_hz; a measurement describes that instant, is stamped stamp_latency_s later
-        and delivered latency_s after its stamp.
+        (or stamp_lead_s earlier) and delivered latency_s after its stamp, but not before the instant.
         """
         due = [(0.0, k, x, 0) for k, x in enumerate(self.sensors)]
         heapq.heapify(due)
@@ -173,7 +193,10 @@ class Scenario:
                 if m is not None:
                     if sensor.stamp_latency_s > 0.0:   # stamped late: on reception of a stale measurement
                         m.true_stamp, m.stamp = t, t + sensor.stamp_latency_s
-                    heapq.heappush(pending, (m.stamp + sensor.latency_s, sequence, m))
+                    elif sensor.stamp_lead_s > 0.0:    # stamped early: describes stamp + stamp_lead_s
+                        m.true_stamp, m.stamp = t, t - sensor.stamp_lead_s
+                    # Never delivered before the instant it describes.
+                    heapq.heappush(pending, (max(m.stamp + sensor.latency_s, t), sequence, m))
                     sequence += 1
             else:
                 t, _, m = heapq.heappop(pending)

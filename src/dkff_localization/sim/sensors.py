@@ -48,6 +48,11 @@ class Sensor:
         self.latency_s = section.number("latency_s", 0.0, minimum=0.0)
         # A stale measurement (issue 8): the data describe t, the header says t + stamp_latency_s.
         self.stamp_latency_s = section.number("stamp_latency_s", 0.0, minimum=0.0)
+        # The opposite: stamped this much *before* the instant the data describe (a receiver stamping a fix
+        # with the time of its measurement epoch while the fix is for a later instant). Data at t, stamp t - lead.
+        self.stamp_lead_s = section.number("stamp_lead_s", 0.0, minimum=0.0)
+        if self.stamp_latency_s > 0.0 and self.stamp_lead_s > 0.0:
+            section.fail("stamp_lead_s", "cannot be combined with stamp_latency_s (one of them must be 0)")
         self.frame_id = section.text("frame_id", self.default_frame)
         self.mount = mount_from_dict(section.raw("mount", self.default_mount), f"{section.where}.mount") \
             if self.default_mount is not None else Transform()
@@ -82,16 +87,33 @@ class GpsSensor(Sensor):
                                 + [s.number("sigma_vertical_m", 1.0, minimum=0.0)])
         self.bias_m = s.vector("bias_m", [0.0, 0.0, 0.0], 3)
         self.outages = s.windows("outages_s")
+        # Gauss-Markov (first-order, exponentially correlated) error on top of the white noise: the slowly
+        # wandering error of a real receiver (multipath, atmosphere). Stationary from the first fix on.
+        self.markov_sigma_m = np.array([s.number("markov_sigma_horizontal_m", 0.0, minimum=0.0)] * 2
+                                       + [s.number("markov_sigma_vertical_m", 0.0, minimum=0.0)])
+        self.markov_tau_s = s.number("markov_time_constant_s", 45.0, positive=True)
+        # What the fix's covariance says: white only, or white + Gauss-Markov variance (a receiver's total).
+        self.covariance_includes_markov = s.boolean("covariance_includes_markov", True)
+        self.markov_m = self._gauss(self.markov_sigma_m)
+        self.last_t = None
+
+    def _step_markov(self, t):
+        if self.last_t is not None:
+            phi = np.exp(-(t - self.last_t) / self.markov_tau_s)
+            self.markov_m = phi * self.markov_m + np.sqrt(1.0 - phi * phi) * self._gauss(self.markov_sigma_m)
+        self.last_t = t
 
     def measure(self, t, state):
+        self._step_markov(t)   # the error process runs through outages too
         if any(t0 <= t < t1 for t0, t1 in self.outages):
             return None
         antenna = base_pose(state).apply(self.mount.t)
-        noisy = antenna + self.bias_m + self._gauss(self.sigma_m)
+        noisy = antenna + self.bias_m + self.markov_m + self._gauss(self.sigma_m)
         lat, lon, alt = self.world.geodesy.to_wgs84(noisy)
+        variance = self.sigma_m**2 + (self.markov_sigma_m**2 if self.covariance_includes_markov else 0.0)
         return Measurement(self.name, t, self.frame_id, {
-            "latitude": lat, "longitude": lon, "altitude": alt, "covariance": np.diag(self.sigma_m**2),
-            "true_position": antenna})
+            "latitude": lat, "longitude": lon, "altitude": alt, "covariance": np.diag(variance),
+            "true_position": antenna, "position": noisy})
 
 
 class WheelOdometrySensor(Sensor):
@@ -106,6 +128,13 @@ class WheelOdometrySensor(Sensor):
         self.child_frame_id = s.text("child_frame_id", "base_link")
         self.sigma_speed = s.number("sigma_speed_mps", 0.05, minimum=0.0)
         self.scale_error = s.number("speed_scale_error", 0.0)
+        # A scale error drawn per drive (uniform in [low, high], this sensor's stream) replaces the fixed one.
+        drawn = s.raw("speed_scale_error_range", None)
+        if drawn is not None:
+            low, high = s.vector("speed_scale_error_range", None, 2)
+            if not -0.5 < low <= high < 0.5:
+                s.fail("speed_scale_error_range", "must be [low, high] with -0.5 < low <= high < 0.5")
+            self.scale_error = float(self.rng.uniform(low, high))
         self.sigma_yaw_rate = s.number("sigma_yaw_rate_radps", 0.005, minimum=0.0)
         self.yaw_rate_bias = s.number("yaw_rate_bias_radps", 0.0)
         self.pose = np.zeros(3)          # x [m], y [m], yaw [rad] in odom
@@ -144,13 +173,17 @@ class ImuSensor(Sensor):
         self.gyro_bias = s.vector("gyro_bias_radps", [0.0, 0.0, 0.0], 3)
         self.sigma_accel = s.number("sigma_accel_mps2", 0.05, minimum=0.0)
         self.accel_bias = s.vector("accel_bias_mps2", [0.0, 0.0, 0.0], 3)
+        # A slowly drifting gyro bias: a random walk of this density from gyro_bias_radps on.
+        self.gyro_bias_walk = s.number("gyro_bias_random_walk_radps_per_sqrt_s", 0.0, minimum=0.0)
+        self.last_t = None
 
     def true_reading(self, t, state):
         """(gyro [rad/s], specific force [m/s^2]) in the IMU frame without noise."""
         w = state.body_rates
         h = 1e-3
         w_dot = (self.world.trajectory.state(t + h).body_rates - self.world.trajectory.state(t - h).body_rates) / (2 * h)
-        a_base = np.array([state.accel, state.speed * w[2], -state.speed * w[1]])
+        a_base = np.array([state.accel - state.lateral_speed * w[2],
+                           state.speed * w[2] + state.lateral_accel_extra, -state.speed * w[1]])
         gravity = GRAVITY_MPS2 * np.array([np.sin(state.alpha), 0.0, np.cos(state.alpha)])
         r = self.mount.t
         f_body = a_base + gravity + _cross(w_dot, r) + _cross(w, _cross(w, r))
@@ -158,10 +191,14 @@ class ImuSensor(Sensor):
 
     def measure(self, t, state):
         gyro, accel = self.true_reading(t, state)
+        if self.gyro_bias_walk > 0.0 and self.last_t is not None:
+            self.gyro_bias = self.gyro_bias + self._gauss(np.full(3, self.gyro_bias_walk * np.sqrt(t - self.last_t)))
+        self.last_t = t
         return Measurement(self.name, t, self.frame_id, {
             "angular_velocity": gyro + self.gyro_bias + self._gauss(np.full(3, self.sigma_gyro)),
             "linear_acceleration": accel + self.accel_bias + self._gauss(np.full(3, self.sigma_accel)),
-            "angular_velocity_variance": self.sigma_gyro**2, "linear_acceleration_variance": self.sigma_accel**2})
+            "angular_velocity_variance": self.sigma_gyro**2, "linear_acceleration_variance": self.sigma_accel**2,
+            "true_gyro_bias": self.gyro_bias.copy()})
 
 
 class SteeringSensor(Sensor):
@@ -212,4 +249,4 @@ class GroundTruthSensor(Sensor):
         return Measurement(self.name, t, self.frame_id, {
             "child_frame_id": self.child_frame_id, "state": state,
             "rotation": vehicle_rotation(state.yaw, state.alpha),
-            "linear": np.array([state.speed, 0.0, 0.0]), "angular": state.body_rates})
+            "linear": np.array([state.speed, state.lateral_speed, 0.0]), "angular": state.body_rates})

@@ -152,12 +152,18 @@ class TrueState:
     steering: float       # front wheel angle phi [rad]
     kappa: float          # horizontal path curvature [1/m]
     distance: float       # 3D distance driven [m]
+    lateral_speed: float = 0.0        # side slip: base_link y velocity [m/s] (vehicle.model bicycle)
+    lateral_accel_extra: float = 0.0  # d lateral_speed / dt [m/s^2]
 
     @property
     def velocity(self):
-        """Map-frame velocity [m/s]: horizontal v cos(alpha) along yaw, vertical v sin(alpha)."""
+        """Map-frame velocity [m/s]: horizontal v cos(alpha) along yaw (plus the side slip to its left),
+        vertical v sin(alpha)."""
         ca = np.cos(self.alpha)
-        return self.speed * np.array([ca * np.cos(self.yaw), ca * np.sin(self.yaw), np.sin(self.alpha)])
+        c, s = np.cos(self.yaw), np.sin(self.yaw)
+        vy = self.lateral_speed
+        return np.array([ca * (self.speed * c - vy * s), ca * (self.speed * s + vy * c),
+                         self.speed * np.sin(self.alpha)])
 
     @property
     def body_rates(self):

@@ -1,0 +1,45 @@
+# Localizer configuration of the realistic evaluation (scripts/evaluate_real_roads, docs/EVALUATION.md), car
+# profile; loaded over config/default.yaml. The evaluation sets initialization.pose to the drive's true start
+# and runs two sensor sets: (a) gps, wheel_odometry, imu, steering and (b) all inputs below (set (a) drops
+# camera_lane_lines and lidar_landmarks by name). Online calibration keys are in
+# config/real_roads_calibration.yaml (merged with --calibration).
+model: 3d
+vehicle_profile: car
+motion:
+  wheelbase: 2.8            # [m] the simulated car's
+initialization:
+  mode: pose
+map:
+  source: topic
+inputs:
+  - name: gps
+    type: gps
+    topic: gps/fix
+    estimate_time_offset: true   # the fixes describe the car 0.12 s after their stamp: estimated online
+    time_offset_stddev: 0.1      # [s]
+  - name: wheel_odometry
+    type: odometry
+    topic: wheel/odom
+    use_speed: true
+    use_yaw_rate: true
+    use_lateral_velocity: true
+  - name: imu
+    type: imu
+    topic: imu/data
+    use_yaw_rate: true
+    use_pitch_rate: true
+    use_longitudinal_accel: true
+  - name: steering
+    type: steering
+    topic: vehicle/steering_angle
+  - name: camera_lane_lines      # map_id 0: associated by the localizer
+    type: camera_lines
+    topic: camera/lane_lines
+    camera_info_topic: camera/camera_info
+    max_range: 50.0
+    max_iterations: 2
+    polyline_types: [line_thin, line_thick, stop_line]
+  - name: lidar_landmarks        # map_id 0: associated by the localizer
+    type: points3d
+    topic: lidar/landmarks
+    max_range: 45.0
