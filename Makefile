@@ -67,9 +67,13 @@ demo: build
 
 # The batch of docs/EVALUATION.md (paper tables, Fig. 13, Filter 2D/3D on hills, DKFF/EKF): results in
 # .build/evaluation, figures in docs/images. EVALUATE_ARGS="--seeds 2 --only tables" for a part.
+# Then the realistic drives on real roads (scripts/evaluate_real_roads, results in .build/real_roads);
+# REAL_ROADS_ARGS="--quick" for a subset, "--calibration" with the online calibration states.
+REAL_ROADS_ARGS ?= --routes 10 --seeds 3
 evaluate: build
 	$(SOURCE_WS) && cd $(ROOT) && python3 scripts/reproduce_paper --out $(BUILD)/evaluation \
 	  --images $(ROOT)/docs/images $(EVALUATE_ARGS)
+	$(SOURCE_WS) && cd $(ROOT) && python3 scripts/evaluate_real_roads --out $(BUILD)/real_roads $(REAL_ROADS_ARGS)
 
 # libFuzzer target over the measurement models, the DKFF and the message conversion (test/fuzz, docs/ROBUSTNESS.md):
 # clang with ASan and UBSan in its own build dir, FUZZ_SECONDS of fuzzing; the corpus grows in .build/fuzz/corpus,

@@ -37,6 +37,19 @@ vehicle:
   accel_mps2: 1.0               # [m/s^2] acceleration limit. [default 1.0]
   decel_mps2: 2.0               # [m/s^2] braking limit (also before the end of an open route). [default 2.0]
   speed_changes: []             # list of {at_m: distance along the route [m], speed_mps: new cruise [m/s]}. [default []]
+  model: path                   # path: rides the centreline exactly (yaw rate kappa v, steering atan(L kappa));
+                                # bicycle: a kinematic bicycle steered along it by controllers, with understeer
+                                # and side slip (docs/SIMULATOR.md "Realistic scenario"). [default path]
+  stops: []                     # bicycle: list of {at_m [m], duration_s [s]}: brake to a standstill there and wait. [default []]
+  bicycle:
+    lookahead_min_m: 3.0        # [m] pure-pursuit lookahead, at least this. [default 3.0]
+    lookahead_time_s: 0.6       # [s] ... and this times the speed. [default 0.6]
+    steering_rate_limit_radps: 0.6   # [rad/s] the wheel angle changes at most this fast. [default 0.6]
+    steering_time_constant_s: 0.1    # [s] first-order lag of the wheel angle behind the command. [default 0.1]
+    max_steering_rad: 0.7       # [rad] wheel angle limit. [default 0.7]
+    understeer_k_s2pm2: 0.002   # [s^2/m^2] K of r = v tan(delta) / (L (1 + K v^2)). [default 0.002]
+    slip_rad_per_mps2: 0.004    # [rad/(m/s^2)] rear-axle side slip angle per lateral acceleration, outwards. [default 0.004]
+    step_s: 0.005               # [s] integration step. [default 0.005]
 
 sensors:
   gps:
@@ -51,6 +64,12 @@ sensors:
     sigma_vertical_m: 1.0         # [m] white noise, up. [default 1.0]
     bias_m: [0.0, 0.0, 0.0]       # [m] constant offset in the map frame (east, north, up). [default 0]
     outages_s: []                 # [[start, end], ...] [s] since the drive began: no fixes inside. [default []]
+    stamp_lead_s: 0.0             # [s] stamped this much BEFORE the instant the fix describes (the fix describes
+                                  # stamp + stamp_lead_s); every sensor has it; 0 if stamp_latency_s > 0. [default 0.0]
+    markov_sigma_horizontal_m: 0.0   # [m] Gauss-Markov error per horizontal axis, on top of the white noise. [default 0.0]
+    markov_sigma_vertical_m: 0.0     # [m] the same, up. [default 0.0]
+    markov_time_constant_s: 45.0     # [s] its correlation time. [default 45.0]
+    covariance_includes_markov: true # the fix covariance is white + Gauss-Markov variance (else white only). [default true]
   wheel_odometry:
     enabled: true
     rate_hz: 50.0                 # [Hz] [default 50.0]
@@ -59,6 +78,7 @@ sensors:
     child_frame_id: base_link     # [default base_link]
     sigma_speed_mps: 0.05         # [m/s] white noise on the speed. [default 0.05]
     speed_scale_error: 0.0        # relative scale error (0.01 = reads 1 % fast). [default 0.0]
+    speed_scale_error_range: null # [low, high]: draw the scale error per drive (uniform) instead. [default null]
     sigma_yaw_rate_radps: 0.005   # [rad/s] white noise on the yaw rate. [default 0.005]
     yaw_rate_bias_radps: 0.0      # [rad/s] constant bias. [default 0.0]
   imu:
@@ -68,7 +88,8 @@ sensors:
     frame_id: imu                 # [default imu]
     mount: {xyz: [0.0, 0.0, 0.3], rpy: [0.0, 0.0, 0.0]}   # [m], [rad] base_link -> imu. [default as shown]
     sigma_gyro_radps: 0.002       # [rad/s] white noise per axis. [default 0.002]
-    gyro_bias_radps: [0.0, 0.0, 0.0]     # [rad/s] constant bias. [default 0]
+    gyro_bias_radps: [0.0, 0.0, 0.0]     # [rad/s] bias at the start. [default 0]
+    gyro_bias_random_walk_radps_per_sqrt_s: 0.0   # [rad/s/sqrt(s)] the bias drifts as a random walk. [default 0.0]
     sigma_accel_mps2: 0.05        # [m/s^2] white noise per axis. [default 0.05]
     accel_bias_mps2: [0.0, 0.0, 0.0]     # [m/s^2] constant bias. [default 0]
   steering:

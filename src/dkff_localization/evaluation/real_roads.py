@@ -41,8 +41,9 @@ def real_map_drives(count):
     from dkff_localization.sim.route_catalog import select_routes
     lanelet_map, _ = load_lanelet_map(ex.REAL_MAP, "utm", tuple(REAL_ORIGIN.values()))
     out = []
-    for r in select_routes(lanelet_map, count):
-        out.append(Drive("real_%d_%d" % (r.start, r.goal), {
+    for k, r in enumerate(select_routes(lanelet_map, count)):
+        # Named by catalogue rank; the lanelet ids are in the route (results.json: drive_route).
+        out.append(Drive("real%02d" % (k + 1), {
             "map": {"file": ex.REAL_MAP, "base_elevation_file": "", "origin": dict(REAL_ORIGIN)},
             "route": r.route_config()}))
     return out
@@ -132,7 +133,8 @@ def run(drive_list, seeds, profiles, sets, work_dir, calibration=None, override=
             truth = ex.truth_trajectory(scenario)
             odom = scenario.sensor("wheel_odometry")
             tr = scenario.trajectory
-            facts = {"drive": drive.name, "seed": seed, "duration_s": scenario.duration_s,
+            facts = {"drive": drive.name, "drive_route": drive.sim.get("route", "auto"), "seed": seed,
+                     "duration_s": scenario.duration_s, "route_length_m": scenario.route_length_m,
                      "true_scale_error": odom.scale_error, "gps_stamp_lead_s": scenario.sensor("gps").stamp_lead_s,
                      "peak_yaw_rate_radps": tr.peak("r") if hasattr(tr, "peak") else None,
                      "max_cross_track_m": tr.max_cross_track_m() if hasattr(tr, "max_cross_track_m") else None}

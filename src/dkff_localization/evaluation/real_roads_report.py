@@ -84,7 +84,8 @@ def main(argv=None):
     p.add_argument("--routes", type=int, default=10, help="routes of the real map (0: demo town only)")
     p.add_argument("--seeds", type=int, default=3, help="seeds 1..N per route")
     p.add_argument("--profiles", default="car,skid", help="comma-separated: car, skid")
-    p.add_argument("--sets", default="a,b", help="comma-separated sensor sets: a (GPS+odometry+IMU), b (+lines, landmarks)")
+    p.add_argument("--sets", default="a,b",
+                   help="comma-separated sensor sets: a (GPS+odometry+IMU), b (+lines, landmarks)")
     p.add_argument("--no-demo", action="store_true", help="leave out the demo town drive")
     p.add_argument("--duration", type=float, default=None, help="[s] cap every drive (default: the route, <= 90 s)")
     p.add_argument("--calibration", action="store_true",

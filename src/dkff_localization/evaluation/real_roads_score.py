@@ -101,7 +101,8 @@ def calibration(statuses, true_scale_error, true_gyro_bias_radps):
     The odometry scale is read from a field whose name contains "scale" as the factor v_measured / v_true
     (1 + speed_scale_error); a value near 0 is read as the error itself. The gyro bias from a field with
     "gyro_bias" (or "bias") of the IMU's status [rad/s]."""
-    out = {"scale_field": None, "scale_final": None, "scale_error_after_60s": None, "gyro_bias_field": None,
+    out = {"scale_field": None, "scale_final": None, "scale_error_at_end": None, "scale_error_after_60s": None,
+           "gyro_bias_field": None,
            "gyro_bias_final_radps": None, "gyro_bias_error_radps": None, "time_offset_final_s": None}
     for name, s in statuses.items():
         series = s["series"]
@@ -114,7 +115,9 @@ def calibration(statuses, true_scale_error, true_gyro_bias_radps):
                     return v if abs(v) < 0.5 else v - 1.0
                 late = [abs(as_error(getattr(m, field)) - true_scale_error) for t, m in series
                         if t >= CALIBRATION_AFTER_S]
-                out.update(scale_field=field, scale_final=float(getattr(series[-1][1], field)),
+                final = float(getattr(series[-1][1], field))
+                out.update(scale_field=field, scale_final=final,
+                           scale_error_at_end=float(abs(as_error(final) - true_scale_error)),
                            scale_error_after_60s=float(max(late)) if late else None)
         elif s["type"] == "imu":
             field, value = _field(series[-1][1], ["gyro_bias"])

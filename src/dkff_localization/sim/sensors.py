@@ -94,11 +94,13 @@ class GpsSensor(Sensor):
         self.markov_tau_s = s.number("markov_time_constant_s", 45.0, positive=True)
         # What the fix's covariance says: white only, or white + Gauss-Markov variance (a receiver's total).
         self.covariance_includes_markov = s.boolean("covariance_includes_markov", True)
-        self.markov_m = self._gauss(self.markov_sigma_m)
+        # Drawn only when configured, so that the white noise stream stays what it was without it.
+        self.markov_on = bool(np.any(self.markov_sigma_m > 0.0))
+        self.markov_m = self._gauss(self.markov_sigma_m) if self.markov_on else np.zeros(3)
         self.last_t = None
 
     def _step_markov(self, t):
-        if self.last_t is not None:
+        if self.markov_on and self.last_t is not None and t >= self.last_t:
             phi = np.exp(-(t - self.last_t) / self.markov_tau_s)
             self.markov_m = phi * self.markov_m + np.sqrt(1.0 - phi * phi) * self._gauss(self.markov_sigma_m)
         self.last_t = t
@@ -191,8 +193,9 @@ class ImuSensor(Sensor):
 
     def measure(self, t, state):
         gyro, accel = self.true_reading(t, state)
-        if self.gyro_bias_walk > 0.0 and self.last_t is not None:
-            self.gyro_bias = self.gyro_bias + self._gauss(np.full(3, self.gyro_bias_walk * np.sqrt(t - self.last_t)))
+        if self.gyro_bias_walk > 0.0 and self.last_t is not None and t >= self.last_t:
+            step = self.gyro_bias_walk * np.sqrt(t - self.last_t)
+            self.gyro_bias = self.gyro_bias + self._gauss(np.full(3, step))
         self.last_t = t
         return Measurement(self.name, t, self.frame_id, {
             "angular_velocity": gyro + self.gyro_bias + self._gauss(np.full(3, self.sigma_gyro)),

@@ -65,7 +65,7 @@ class DrivenTrajectory:
             if stops:
                 to_stop = stops[0][0] - l_here
                 v_ref = min(v_ref, math.sqrt(max(2.0 * 0.8 * decel * max(to_stop - 0.3, 0.0), 0.0)))
-                if to_stop < 0.6 and v < 0.15 and hold_until is None:
+                if to_stop < 1.0 and v <= 0.0 and hold_until is None:   # standing at the stop: wait
                     hold_until = t + stops[0][1]
             if hold_until is not None:
                 v_ref = 0.0
@@ -74,7 +74,8 @@ class DrivenTrajectory:
                     hold_until = None
             if end_l - l_here < 0.6 and not p.closed:
                 v_ref = 0.0
-            a = min(max((v_ref - v) / 0.4, -1.5 * decel), accel)
+            # Proportional speed control; to a standstill with a firm brake rather than creeping.
+            a = min(max((v_ref - v) / 0.4, -1.5 * decel), accel) if v_ref > 0.0 else -1.5 * decel
             # Steering: pure pursuit on the centreline, understeer compensated, rate limited and lagged.
             ld = max(look_min, look_time * v)
             j = min(int(np.searchsorted(p.l, l_here + ld)), len(p.x) - 1)

@@ -1,0 +1,93 @@
+"""A short drive of the realistic scenario (config/simulator_realistic.yaml, docs/SIMULATOR.md) written to a
+bag through the message contract and replayed with dkff_replay, as scripts/evaluate_real_roads does: the
+localizer must not diverge in the turns and its covariance must not be overconfident (docs/EVALUATION.md
+"Real roads"). On the real Lanelet2 map (../shared/data) when it is present, else on the demo town.
+Needs the built workspace (dkff_replay)."""
+import numpy as np
+import pytest
+
+from dkff_localization.evaluation import experiments as ex
+from dkff_localization.evaluation import real_roads as rr
+from dkff_localization.evaluation import real_roads_score as rs
+
+DURATION_S = 50.0     # the first route reaches its tight turns after about 35 s without its stop
+SEED = 1
+
+
+def _drive():
+    if rr.real_map_available():
+        drive = rr.real_map_drives(1)[0]
+    else:
+        drive = rr.demo_town_drive()
+    drive.sim = dict(drive.sim, vehicle={"stops": []})
+    return drive
+
+
+@pytest.fixture(scope="module")
+def realistic_bag(tmp_path_factory):
+    try:
+        ex.find_replay()
+    except ex.ExperimentError as e:
+        pytest.skip(str(e))
+    work = tmp_path_factory.mktemp("real_roads")
+    scenario = rr.make_scenario(_drive(), SEED, DURATION_S)
+    records = rr.Records()
+    bag = str(work / "drive.bag")
+    rr.write_bag(scenario, bag, on_measurement=records)
+    return scenario, records, bag, work
+
+
+def _replay(realistic_bag, profile, sensor_set):
+    scenario, records, bag, work = realistic_bag
+    cfg = rr.localizer_config(profile, sensor_set, scenario, ex.read_yaml(rr.CALIBRATION_CONFIG))
+    name = "%s_%s" % (profile, sensor_set)
+    out_bag = str(work / (name + "_out.bag"))
+    estimate, _, stderr = rs.replay(bag, cfg, str(work), name, out_bag)
+    score = rs.score_run(estimate, ex.truth_trajectory(scenario), records, out_bag, scenario.start_time_s,
+                         scenario.sensor("wheel_odometry").scale_error)
+    score["unknown_parameters"] = rs.unknown_parameters(stderr)
+    return score
+
+
+@pytest.fixture(scope="module")
+def car_a(realistic_bag):
+    return _replay(realistic_bag, "car", "a")
+
+
+@pytest.fixture(scope="module")
+def car_b(realistic_bag):
+    return _replay(realistic_bag, "car", "b")
+
+
+def test_the_drive_is_realistic(realistic_bag):
+    scenario, records, _, _ = realistic_bag
+    tr = scenario.trajectory
+    assert tr.peak("r") > 0.4, "the drive must contain a tight turn"
+    assert tr.max_cross_track_m() > 0.1, "the driven car must not ride the centreline exactly"
+    assert scenario.sensor("wheel_odometry").scale_error == pytest.approx(-0.009)
+    assert records.gyro_bias[-1][1] == pytest.approx(0.003, abs=5e-4)
+    # The GPS fix describes the car 0.12 s after its stamp.
+    assert scenario.sensor("gps").stamp_lead_s == pytest.approx(0.12)
+
+
+@pytest.mark.parametrize("which", ["car_a", "car_b"])
+def test_no_divergence_in_turns(which, request):
+    s = request.getfixturevalue(which)
+    assert s["max_horizontal_m"] < 2.0, "diverged: max horizontal error %.2f m at t = %.1f s" % (
+        s["max_horizontal_m"], s["time_of_max_s"])
+
+
+@pytest.mark.parametrize("which", ["car_a", "car_b"])
+def test_covariance_not_overconfident(which, request):
+    s = request.getfixturevalue(which)
+    assert s["nees_mean"] <= 3.0, "2D NEES mean %.1f (%.0f %% inside the 95 %% ellipse)" % (
+        s["nees_mean"], 100.0 * s["nees_in95"])
+
+
+def test_odometry_scale_converges(car_a):
+    if "estimate_scale" in " ".join(car_a["unknown_parameters"]):
+        pytest.skip("the localizer has no online odometry scale state yet (estimate_scale is an unknown key)")
+    assert car_a["scale_field"] is not None, "estimate_scale accepted but no scale field in ~local_filters"
+    assert car_a["scale_error_at_end"] <= 0.003, "scale error %.4f at the end of the drive" % car_a[
+        "scale_error_at_end"]
+    assert np.isfinite(car_a["scale_final"])
