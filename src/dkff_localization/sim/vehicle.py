@@ -125,13 +125,8 @@ class DrivenTrajectory:
                          distance=self._interp("l", u, k), lateral_speed=self._interp("vy", u, k),
                          lateral_accel_extra=float(self._vy_dot[k]))
 
-    def point_ahead(self, state, distance_m):
-        """Road point [m] at 3D arc length distance_m ahead of the state's place on the route, or None."""
-        l_m = state.distance + distance_m
-        if l_m > self.path.l[-1]:
-            return None
-        g = self.path.at_l(l_m)
-        return np.array([g["x"], g["y"], g["z"]], dtype=float)
+    # The road point distance_m ahead of the state's place on the route (state.distance), as for the path follower.
+    point_ahead = Trajectory.point_ahead
 
     def max_cross_track_m(self):
         """Largest distance of the driven rear axle from the route centreline [m] (how far it deviates)."""
