@@ -84,7 +84,8 @@ def merge_inputs_by_name(config, overlay):
     overlay = dict(overlay or {})
     extra_inputs = overlay.pop("inputs", []) or []
     out = deep_merge(config, overlay)
-    names = [i["name"] for i in out.get("inputs", [])]
+    out["inputs"] = [dict(i) for i in out.get("inputs", [])]    # the caller's list stays as it was
+    names = [i["name"] for i in out["inputs"]]
     for extra in extra_inputs:
         if extra["name"] not in names:
             continue      # e.g. the steering calibration of a skid run
