@@ -102,7 +102,11 @@ map:
 #   Keep out_of_order_window > the largest latency + transport delay.
 # Per type (defaults in brackets):
 #   gps:      use_altitude [true in 3d, must be false in 2d], position_variance [m^2, 25.0: when the fix's
-#             covariance_type is UNKNOWN]
+#             covariance_type is UNKNOWN], estimate_bias [false: estimate the receiver's slowly varying
+#             position error (east, north, up) as Gauss-Markov states; without it a fix's error counts as
+#             white, and 10 fixes a second of a 0.5 m error correlated over a minute make the estimate
+#             overconfident], bias_stddev [m, 0.5: its stationary stddev], bias_time_constant [s, 60.0: its
+#             correlation time], bias_bound [m, 5.0: clamp]
 #   odometry: use_speed [true], use_yaw_rate [true], use_lateral_velocity [false], speed_variance [(m/s)^2, 0.01],
 #             yaw_rate_variance [(rad/s)^2, 0.001], lateral_velocity_variance [(m/s)^2, 0.01]
 #             (variances used where the twist covariance is zero = unknown),

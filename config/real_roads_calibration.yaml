@@ -7,3 +7,7 @@ inputs:
   - name: imu
     estimate_gyro_bias: true     # IMU yaw-rate bias as a state
     gyro_bias_stddev: 0.01       # [rad/s] prior standard deviation
+  - name: gps
+    estimate_bias: true          # the receiver's slowly varying position error as Gauss-Markov states
+    bias_stddev: 0.5             # [m] its stationary stddev
+    bias_time_constant: 60.0     # [s] its correlation time

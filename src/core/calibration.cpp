@@ -8,7 +8,7 @@ namespace dkff_localization {
 namespace core {
 
 const char* toString(CalibrationKind kind) {
-  return kind == CalibrationKind::kSpeedScale ? "speed_scale" : "yaw_rate_bias";
+  return kind == CalibrationKind::kSpeedScale ? "speed_scale" : "bias";
 }
 
 std::string CalibrationConfig::validate() const {
@@ -20,6 +20,7 @@ std::string CalibrationConfig::validate() const {
   if (!(std::isfinite(bound) && bound > 0.0)) return "bound must be > 0";
   if (kind == CalibrationKind::kSpeedScale && !(bound < 0.5)) return "a speed scale bound must be < 0.5";
   if (!(std::isfinite(process_noise) && process_noise >= 0.0)) return "process_noise must be >= 0";
+  if (!(time_constant_s > 0.0)) return "time_constant_s must be > 0 (infinite: a random walk)";
   return "";
 }
 

@@ -80,7 +80,18 @@ void AugmentedMotionModel::predict(Vector& x, double dt_s, Matrix& F, Matrix& Q)
   Q.topLeftCorner(n, n) = Qb;
   const double dt = (std::isfinite(dt_s) && dt_s > 0.0) ? dt_s : 0.0;
   for (int j = 0; j < k; ++j) Q(n + j, n + j) = offsets_[j].process_noise_s2_per_s * dt;
-  for (int j = 0; j < numCalibrations(); ++j) Q(n + k + j, n + k + j) = calibrations_[j].process_noise * dt;
+  for (int j = 0; j < numCalibrations(); ++j) {
+    const CalibrationConfig& c = calibrations_[j];
+    const int i = calibrationIndex(j);
+    Q(i, i) = c.process_noise * dt;
+    if (std::isfinite(c.time_constant_s)) {
+      // First-order Gauss-Markov towards the prior: exact discretization, stationary variance prior_stddev^2.
+      const double lambda = std::exp(-dt / c.time_constant_s);
+      x(i) = c.prior + lambda * (x(i) - c.prior);
+      F(i, i) = lambda;
+      Q(i, i) += c.prior_stddev * c.prior_stddev * (1.0 - lambda * lambda);
+    }
+  }
 }
 
 Vector AugmentedMotionModel::difference(const Vector& a, const Vector& b) const {

@@ -1,5 +1,6 @@
-// Per-input calibration parameters (core/calibration.h): an odometry input's speed scale error and an IMU
-// input's yaw-rate bias, estimated online as states of the filter. Flat keys on the input, so that a
+// Per-input calibration parameters (core/calibration.h): an odometry input's speed scale error, an IMU
+// input's yaw-rate bias and a GPS input's slowly varying position error, estimated online as states of the
+// filter. Flat keys on the input, so that a
 // misspelled one is reported like every other input key.
 #include <cmath>
 
@@ -18,6 +19,13 @@ void loadCalibrationParams(const ParamReader& r, InputParams& p) {
     if (p.estimate_scale && !p.use_speed && !p.use_lateral_velocity) {
       r.fail("estimate_scale", "needs use_speed or use_lateral_velocity (the scale applies to velocities)");
     }
+  } else if (p.type == InputType::kGps) {
+    p.estimate_bias = r.getBool("estimate_bias", p.estimate_bias);
+    core::CalibrationConfig& c = p.position_bias_estimation;
+    c.prior_stddev = r.getPositive("bias_stddev", c.prior_stddev);
+    c.bound = r.getPositive("bias_bound", c.bound);
+    c.time_constant_s = r.getPositive("bias_time_constant", c.time_constant_s);
+    if (c.bound < c.prior_stddev) r.fail("bias_bound", "must be >= bias_stddev");
   } else if (p.type == InputType::kImu) {
     p.estimate_gyro_bias = r.getBool("estimate_gyro_bias", p.estimate_gyro_bias);
     core::CalibrationConfig& c = p.gyro_bias_estimation;

@@ -45,6 +45,14 @@ void fillInputDiagnostics(const LocalizerCore& core, std::size_t input, double n
     stat.add(scale ? "speed scale factor (measured / true)" : "gyro bias [rad/s]", calibration);
     stat.add(scale ? "speed scale factor stddev" : "gyro bias stddev [rad/s]", calibration_stddev);
   }
+  core::Vector3 bias_m, bias_stddev_m;
+  if (core.positionBias(input, bias_m, bias_stddev_m)) {
+    stat.add("position bias east, north, up [m]", std::to_string(bias_m(0)) + ", " + std::to_string(bias_m(1)) +
+                                                     ", " + std::to_string(bias_m(2)));
+    stat.add("position bias stddev [m]", std::to_string(bias_stddev_m(0)) + ", " +
+                                             std::to_string(bias_stddev_m(1)) + ", " +
+                                             std::to_string(bias_stddev_m(2)));
+  }
   stat.add("last problem", s.last_problem);
 }
 

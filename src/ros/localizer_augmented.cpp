@@ -8,13 +8,24 @@
 
 namespace dkff_localization {
 
+int numCalibrationStates(const InputParams& in) {
+  if (in.type == InputType::kOdometry && in.estimate_scale) return 1;
+  if (in.type == InputType::kImu && in.estimate_gyro_bias) return 1;
+  if (in.type == InputType::kGps && in.estimate_bias) return in.use_altitude ? 3 : 2;
+  return 0;
+}
+
 std::shared_ptr<const core::AugmentedMotionModel> LocalizerCore::makeAugmentedModel(const LocalizerParams& p) {
   std::vector<core::TimeOffsetConfig> offsets;
   std::vector<core::CalibrationConfig> calibrations;
   for (const auto& in : p.inputs) {
     if (in.estimate_time_offset) offsets.push_back(in.time_offset_estimation);
-    if (in.estimate_scale) calibrations.push_back(in.scale_estimation);
-    if (in.estimate_gyro_bias) calibrations.push_back(in.gyro_bias_estimation);
+    const int k = numCalibrationStates(in);
+    for (int j = 0; j < k; ++j) {
+      if (in.type == InputType::kOdometry) calibrations.push_back(in.scale_estimation);
+      if (in.type == InputType::kImu) calibrations.push_back(in.gyro_bias_estimation);
+      if (in.type == InputType::kGps) calibrations.push_back(in.position_bias_estimation);
+    }
   }
   if (offsets.empty() && calibrations.empty()) return nullptr;
   return std::make_shared<core::AugmentedMotionModel>(makeVehicleModel(p), offsets, calibrations);
@@ -26,14 +37,21 @@ void LocalizerCore::wrapForAugmentedState(const InputSlot& slot, core::Measureme
   if (slot.calibration_state < 0) return;
   const InputParams& p = slot.params;
   // The rows the calibration applies to, in the converters' z layouts: OdometryTwist (speed, yaw rate,
-  // lateral speed; the scale applies to both velocities), Imu (yaw rate, pitch rate, accel).
+  // lateral speed; the scale applies to both velocities), Imu (yaw rate, pitch rate, accel), GpsPosition
+  // (east, north[, up]: one bias state each).
+  if (p.type == InputType::kGps) {
+    for (int j = 0; j < slot.num_calibration_states && j < m.z.size(); ++j) {
+      core::wrapForCalibration(m, core::CalibrationKind::kBias, slot.calibration_state + j, 1u << j);
+    }
+    return;
+  }
   std::uint32_t rows = 0;
   core::CalibrationKind kind = core::CalibrationKind::kSpeedScale;
   if (p.type == InputType::kOdometry && p.estimate_scale) {
     if (p.use_speed) rows |= 1u;
     if (p.use_lateral_velocity) rows |= 1u << ((p.use_speed ? 1 : 0) + (p.use_yaw_rate ? 1 : 0));
   } else if (p.type == InputType::kImu && p.estimate_gyro_bias && p.use_yaw_rate) {
-    kind = core::CalibrationKind::kYawRateBias;
+    kind = core::CalibrationKind::kBias;
     rows = 1u;
   }
   if (rows != 0 && static_cast<int>(rows >> m.z.size()) == 0) {
@@ -58,7 +76,7 @@ void LocalizerCore::timeOffset(std::size_t input, double& offset_s, double& stdd
 
 bool LocalizerCore::calibration(std::size_t input, double& value, double& stddev) const {
   const InputSlot& slot = inputs_.at(input);
-  if (slot.calibration_state < 0) return false;
+  if (slot.calibration_state < 0 || slot.params.type == InputType::kGps) return false;
   const core::CalibrationConfig& c =
       slot.params.estimate_scale ? slot.params.scale_estimation : slot.params.gyro_bias_estimation;
   value = c.prior;
@@ -69,6 +87,22 @@ bool LocalizerCore::calibration(std::size_t input, double& value, double& stddev
     stddev = std::sqrt(std::max(dkff_->covariance()(k, k), 0.0));
   }
   if (slot.params.estimate_scale) value += 1.0;  // the factor: measured / true speed
+  return true;
+}
+
+bool LocalizerCore::positionBias(std::size_t input, core::Vector3& bias_m, core::Vector3& stddev_m) const {
+  const InputSlot& slot = inputs_.at(input);
+  if (slot.calibration_state < 0 || slot.params.type != InputType::kGps) return false;
+  bias_m.setZero();
+  stddev_m.setZero();
+  for (int j = 0; j < slot.num_calibration_states && j < 3; ++j) {
+    bias_m(j) = slot.params.position_bias_estimation.prior;
+    stddev_m(j) = slot.params.position_bias_estimation.prior_stddev;
+    if (!initialized()) continue;
+    const int k = slot.calibration_state + j;
+    bias_m(j) = dkff_->state()(k);
+    stddev_m(j) = std::sqrt(std::max(dkff_->covariance()(k, k), 0.0));
+  }
   return true;
 }
 

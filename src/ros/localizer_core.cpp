@@ -47,7 +47,9 @@ LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<cons
     const bool shared = params_.centralized && !inputs_.empty();
     slot.filter_id = shared ? inputs_.front().filter_id : dkff_->addLocalFilter(in.filter);
     if (in.estimate_time_offset) slot.offset_state = time_offsets_->offsetIndex(offsets++);
-    if (in.estimate_scale || in.estimate_gyro_bias) slot.calibration_state = time_offsets_->calibrationIndex(calibrations++);
+    slot.num_calibration_states = numCalibrationStates(in);
+    if (slot.num_calibration_states > 0) slot.calibration_state = time_offsets_->calibrationIndex(calibrations);
+    calibrations += slot.num_calibration_states;
     inputs_.push_back(std::move(slot));
   }
   if (!params_.gps_origin.projection.empty()) {

@@ -124,6 +124,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.use_altitude = r.getBool("use_altitude", model_3d);
       if (p.use_altitude && !model_3d) r.fail("use_altitude", "the 2d model has no altitude state");
       p.position_variance_m2 = r.getPositive("position_variance", p.position_variance_m2);
+      loadCalibrationParams(r, p);
       break;
     case InputType::kOdometry:
       p.use_speed = r.getBool("use_speed", p.use_speed);

@@ -32,7 +32,7 @@ std::shared_ptr<AugmentedMotionModel> augmented(bool filter3d) {
   }
   CalibrationConfig scale, bias;
   scale.kind = CalibrationKind::kSpeedScale;
-  bias.kind = CalibrationKind::kYawRateBias;
+  bias.kind = CalibrationKind::kBias;
   bias.prior_stddev = 0.01;
   bias.bound = 0.1;
   return std::make_shared<AugmentedMotionModel>(base, std::vector<TimeOffsetConfig>{},
@@ -55,7 +55,7 @@ TEST(Calibration, JacobiansMatchFiniteDifferences) {
     const StateIndex& idx = aug->index();
     const auto odo = calibrated(std::make_shared<OdometryTwist>(true, true, true), aug,
                                 CalibrationKind::kSpeedScale, 0b101u);
-    const auto imu = calibrated(std::make_shared<Imu>(true, filter3d, false), aug, CalibrationKind::kYawRateBias,
+    const auto imu = calibrated(std::make_shared<Imu>(true, filter3d, false), aug, CalibrationKind::kBias,
                                 0b1u);
     for (int trial = 0; trial < 20; ++trial) {
       Vector x = Vector::Zero(idx.size);
@@ -79,7 +79,7 @@ TEST(Calibration, ModelsApplyScaleAndBiasToTheirRowsOnly) {
   x(aug->calibrationIndex(1)) = 0.003;
   const auto odo = calibrated(std::make_shared<OdometryTwist>(true, true, true), aug, CalibrationKind::kSpeedScale,
                               0b101u);
-  const auto gyro = calibrated(std::make_shared<OdometryTwist>(false, true), aug, CalibrationKind::kYawRateBias,
+  const auto gyro = calibrated(std::make_shared<OdometryTwist>(false, true), aug, CalibrationKind::kBias,
                                0b1u);
   Vector h;
   Matrix H;
@@ -98,6 +98,32 @@ TEST(Calibration, ModelsApplyScaleAndBiasToTheirRowsOnly) {
   bad.prior_stddev = 0.0;
   EXPECT_FALSE(bad.validate().empty());
   EXPECT_THROW(AugmentedMotionModel(aug->basePtr(), {}, {bad}), std::invalid_argument);
+}
+
+TEST(Calibration, GaussMarkovStateRelaxesToItsPriorWithStationaryVariance) {
+  MotionParams mp;
+  CalibrationConfig gm;
+  gm.kind = CalibrationKind::kBias;
+  gm.prior = 0.2;
+  gm.prior_stddev = 0.5;
+  gm.bound = 5.0;
+  gm.time_constant_s = 60.0;
+  const AugmentedMotionModel aug(std::make_shared<Filter2D>(mp), {}, {gm});
+  const int i = aug.calibrationIndex(0);
+  Vector x = Vector::Zero(aug.size());
+  x(aug.index().vx) = 5.0;
+  x(i) = 1.2;
+  Matrix F, Q;
+  aug.predict(x, 30.0, F, Q);
+  const double lambda = std::exp(-0.5);
+  EXPECT_NEAR(x(i), 0.2 + lambda * 1.0, 1e-12);
+  EXPECT_NEAR(F(i, i), lambda, 1e-12);
+  EXPECT_NEAR(Q(i, i), 0.25 * (1.0 - lambda * lambda), 1e-12);
+  // From the stationary variance the variance stays stationary: F P F + Q = P.
+  EXPECT_NEAR(F(i, i) * 0.25 * F(i, i) + Q(i, i), 0.25, 1e-12);
+  CalibrationConfig bad = gm;
+  bad.time_constant_s = 0.0;
+  EXPECT_FALSE(bad.validate().empty());
 }
 
 /// A planar drive with turns and speed changes: GPS 0.5 m at 5 Hz, odometry speed (1 % slow) at 20 Hz,
@@ -144,7 +170,7 @@ Result run(bool centralized, double seconds, unsigned seed) {
   const MeasurementModelPtr gps_m = pad.candidates.front();
   const auto odo_m = calibrated(std::make_shared<OdometryTwist>(true, false), aug, CalibrationKind::kSpeedScale, 1u);
   const auto gyro_m =
-      calibrated(std::make_shared<OdometryTwist>(false, true), aug, CalibrationKind::kYawRateBias, 1u);
+      calibrated(std::make_shared<OdometryTwist>(false, true), aug, CalibrationKind::kBias, 1u);
   double px = 0.0, py = 0.0, yaw = 0.0, t_truth = 0.0;
   for (int k = 1; k * 0.02 <= seconds + 1e-9; ++k) {
     const double t = k * 0.02;

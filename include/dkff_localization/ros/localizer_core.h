@@ -40,6 +40,8 @@ struct InputStats {
   std::string last_problem;
 };
 
+/// How many calibration states an input estimates (speed scale, gyro bias: 1; GPS bias: 2 or 3).
+int numCalibrationStates(const InputParams& in);
 /// The vehicle motion model of the parameters (Filter3D or Filter2D with their profile).
 std::shared_ptr<const core::MotionModel> makeVehicleModel(const LocalizerParams& p);
 
@@ -94,6 +96,9 @@ class LocalizerCore {
   /// factor 1 + s [-] or the IMU yaw-rate bias b [rad/s], and its standard deviation (the prior's before
   /// initialization). False when the input estimates none.
   bool calibration(std::size_t input, double& value, double& stddev) const;
+  /// A GPS input's estimated position error (east, north, up [m]; up 0 without use_altitude) and its
+  /// standard deviation. False when the input estimates none.
+  bool positionBias(std::size_t input, core::Vector3& bias_m, core::Vector3& stddev_m) const;
   /// ~local_filters content.
   LocalFilterStatusArray filterStatus(const ros::Time& stamp) const;
 
@@ -111,7 +116,8 @@ class LocalizerCore {
     std::deque<Pending> pending;  ///< waiting for a transform
     InputStats stats;
     int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none
-    int calibration_state = -1;  ///< state index of its speed scale or gyro bias (calibration.h); -1: none
+    int calibration_state = -1;  ///< first state index of its calibration (calibration.h); -1: none
+    int num_calibration_states = 0;  ///< 1 (speed scale, gyro bias) or 2-3 (GPS east, north, up bias)
     std::deque<double> recent_stamps_s;  ///< the last few stamps received (duplicate detection)
   };
 

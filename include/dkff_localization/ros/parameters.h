@@ -65,7 +65,11 @@ struct InputParams {
   bool estimate_scale = false;            ///< odometry: estimate the speed scale error s, v_meas = (1 + s) v
   core::CalibrationConfig scale_estimation{core::CalibrationKind::kSpeedScale, 0.0, 0.02, 0.1, 1e-8};
   bool estimate_gyro_bias = false;        ///< imu: estimate the yaw-rate bias b [rad/s], r_meas = r + b
-  core::CalibrationConfig gyro_bias_estimation{core::CalibrationKind::kYawRateBias, 0.0, 0.01, 0.1, 1e-9};
+  core::CalibrationConfig gyro_bias_estimation{core::CalibrationKind::kBias, 0.0, 0.01, 0.1, 1e-9};
+  /// gps: estimate the slowly varying position error (east, north and, with use_altitude, up [m]) as
+  /// Gauss-Markov states: stationary stddev, clamp, correlation time [s].
+  bool estimate_bias = false;
+  core::CalibrationConfig position_bias_estimation{core::CalibrationKind::kBias, 0.0, 0.5, 5.0, 0.0, 60.0};
 };
 
 /// How the filter starts (issue 3: first GPS fix with heading from motion, or a configured pose).

@@ -73,16 +73,6 @@ def gps_alone_rmse(gps_records, skip_s):
     return float(np.sqrt(np.mean(np.square(e)))) if e else float("nan")
 
 
-def _field(msg, words, avoid=("stddev", "variance")):
-    """The first float field of a status message whose name contains every word (and none of `avoid`)."""
-    for name in getattr(msg, "__slots__", []):
-        if all(w in name for w in words) and not any(a in name for a in avoid):
-            value = getattr(msg, name)
-            if isinstance(value, float):
-                return name, value
-    return None, None
-
-
 def read_statuses(out_bag, start_time_s):
     """Per input: {"type", "series": [(t [s since start], status msg)]} from the replay's ~local_filters."""
     import rosbag
@@ -96,11 +86,9 @@ def read_statuses(out_bag, start_time_s):
 
 
 def calibration(statuses, true_scale_error, true_gyro_bias_radps):
-    """Scale-factor and gyro-bias estimates against the truth, None where the status has no such field.
-
-    The odometry scale is read from a field whose name contains "scale" as the factor v_measured / v_true
-    (1 + speed_scale_error); a value near 0 is read as the error itself. The gyro bias from a field with
-    "gyro_bias" (or "bias") of the IMU's status [rad/s]."""
+    """Scale-factor and gyro-bias estimates against the truth, from the LocalFilterStatus fields speed_scale
+    (the factor v_measured / v_true = 1 + scale error) and gyro_bias [rad/s]; None where the input does not
+    estimate them (stddev 0)."""
     out = {"scale_field": None, "scale_final": None, "scale_error_at_end": None, "scale_error_after_60s": None,
            "gyro_bias_field": None,
            "gyro_bias_final_radps": None, "gyro_bias_error_radps": None, "time_offset_final_s": None}
@@ -108,26 +96,17 @@ def calibration(statuses, true_scale_error, true_gyro_bias_radps):
         series = s["series"]
         if not series:
             continue
-        if s["type"] == "odometry":
-            field, _ = _field(series[-1][1], ["scale"])
-            if field:
-                def as_error(v):
-                    return v if abs(v) < 0.5 else v - 1.0
-                late = [abs(as_error(getattr(m, field)) - true_scale_error) for t, m in series
-                        if t >= CALIBRATION_AFTER_S]
-                final = float(getattr(series[-1][1], field))
-                out.update(scale_field=field, scale_final=final,
-                           scale_error_at_end=float(abs(as_error(final) - true_scale_error)),
-                           scale_error_after_60s=float(max(late)) if late else None)
-        elif s["type"] == "imu":
-            field, value = _field(series[-1][1], ["gyro_bias"])
-            if field is None:
-                field, value = _field(series[-1][1], ["bias"])
-            if field:
-                out.update(gyro_bias_field=field, gyro_bias_final_radps=float(value),
-                           gyro_bias_error_radps=float(abs(value - true_gyro_bias_radps)))
+        last = series[-1][1]
+        if s["type"] == "odometry" and getattr(last, "speed_scale_stddev", 0.0) > 0.0:
+            late = [abs(m.speed_scale - 1.0 - true_scale_error) for t, m in series if t >= CALIBRATION_AFTER_S]
+            out.update(scale_field="speed_scale", scale_final=float(last.speed_scale),
+                       scale_error_at_end=float(abs(last.speed_scale - 1.0 - true_scale_error)),
+                       scale_error_after_60s=float(max(late)) if late else None)
+        elif s["type"] == "imu" and getattr(last, "gyro_bias_stddev", 0.0) > 0.0:
+            out.update(gyro_bias_field="gyro_bias", gyro_bias_final_radps=float(last.gyro_bias),
+                       gyro_bias_error_radps=float(abs(last.gyro_bias - true_gyro_bias_radps)))
         elif s["type"] == "gps":
-            out["time_offset_final_s"] = float(series[-1][1].time_offset)
+            out["time_offset_final_s"] = float(last.time_offset)
     return out
 
 
