@@ -15,7 +15,8 @@ endif()
 
 find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs diagnostic_updater geometry_msgs image_geometry message_generation nav_msgs nodelet
-  pluginlib rosbag roscpp sensor_msgs std_msgs std_srvs tf2 tf2_geometry_msgs tf2_ros visualization_msgs)
+  pluginlib rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_geometry_msgs tf2_msgs tf2_ros
+  visualization_msgs)
 find_package(Eigen3 REQUIRED)
 
 catkin_python_setup()

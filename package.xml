@@ -36,8 +36,8 @@
 
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>tf2_msgs</exec_depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>tf2_msgs</depend>
   <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

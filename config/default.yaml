@@ -7,7 +7,13 @@ model: 3d                   # 3d: Filter3D, 13 states with climb angle and verti
                             # 2d: Filter2D, 7 states, flat road (eq 6-8). [default 3d]
 vehicle_profile: auto       # car: bicycle constraint yaw_rate = v tan(phi) / L (eq 1); skid: yaw rate free (a
                             # skid-steer robot turns on the spot); auto: car when a steering input exists. [default auto]
-frequency: 30.0             # [Hz] rate of odometry/filtered, TF and ~local_filters, in (0.1, 1000]. [default 30.0]
+frequency: 30.0             # [Hz] rate of odometry/filtered and TF, in [0.1, 1000]. [default 30.0]
+local_filters_frequency: 2.0  # [Hz] rate of ~local_filters (its readers are monitors), in [0.01, 1000]; never
+                            # above `frequency` (it goes out with an output tick). [default 2.0]
+wait_for_inputs: auto       # always: fuse only as far as every input that is delivering has reached, so that
+                            # the estimate does not depend on replay speed or machine load; never: fuse up to
+                            # the clock and re-filter late data (lowest output latency live); auto: always with
+                            # use_sim_time, else never. [default auto]
 map_frame: map              # frame of the estimate and of the HD map. [default map]
 odom_frame: odom            # TF map -> odom is published when base_link's parent is this frame, else
                             # map -> base_link; empty = always map -> base_link. [default odom]
@@ -86,7 +92,7 @@ map:
 
 # One local filter per entry. Common keys:
 #   name (required, unique), type (required: gps | odometry | imu | steering | road_height | points3d |
-#   camera_points | camera_lines), topic (required), queue_size [msgs, default 50],
+#   camera_points | camera_lines), topic (required), queue_size [msgs, default 1000],
 #   gate_probability: chi-square quantile of the Mahalanobis gate in [0, 1), 0 disables [default 0.999],
 #   max_iterations: iterated linearization steps [1..20, default 1; 3 for camera_lines],
 #   fault_exclusion: exclude the filter while inconsistent with the master [default true],

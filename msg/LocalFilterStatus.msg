@@ -6,6 +6,8 @@ uint64 used                    # measurements fused so far
 uint64 rejected_gate           # measurements rejected by the Mahalanobis gate
 uint64 rejected_invalid        # messages or measurements dropped as invalid (NaN, bad covariance, frame, ...)
 uint64 dropped_late            # measurements older than the out-of-order window
+uint64 dropped_queue           # messages that never reached the localizer: gaps in the input's header.seq (a
+                               # subscriber or publisher queue overflowed); 0 when the publisher leaves seq at 0
 float64 nis                    # normalized innovation squared of the last update
 float64 nis_average            # windowed average NIS divided by the measurement dimension (1 when consistent)
 float64 consistency            # local-vs-master chi-square statistic of the last update

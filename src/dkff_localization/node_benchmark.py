@@ -124,18 +124,28 @@ def run(duration_s=20.0, frequency_hz=30.0, nodelet=False, warmup_s=3.0):
     config = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False)
     config.write(CONFIG.format(frequency=frequency_hz, lat=ORIGIN[0], lon=ORIGIN[1], alt=ORIGIN[2]))
     config.close()
-    launch = subprocess.Popen(["roslaunch", "-p", str(port), "dkff_localization", "localization.launch",
-                               "config:=" + config.name, "use_nodelet:=%s" % str(nodelet).lower()],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True)
+    launch = start_localizer(port, config.name, nodelet)
     try:
         return _measure(duration_s, warmup_s, nodelet)
     finally:
-        launch.terminate()  # the roslaunch this function started (and its master and node)
-        try:
-            launch.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            launch.kill()
+        stop(launch)
         os.unlink(config.name)
+
+
+def start_localizer(port, config_path, nodelet, *args):
+    """roslaunch of launch/localization.launch (and its own master) on `port`."""
+    return subprocess.Popen(["roslaunch", "-p", str(port), "dkff_localization", "localization.launch",
+                             "config:=" + config_path, "use_nodelet:=%s" % str(nodelet).lower()] + list(args),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def stop(launch):
+    """Ends the roslaunch that start_localizer started (and its master and node)."""
+    launch.terminate()
+    try:
+        launch.wait(timeout=20)
+    except subprocess.TimeoutExpired:
+        launch.kill()
 
 
 def _node_pid(name):

@@ -13,6 +13,7 @@
 #include <tf2_msgs/TFMessage.h>
 #include <time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -30,14 +31,17 @@ double threadCpuSeconds() {
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
-/// Adds the thread CPU time of its scope to `total`.
+/// Adds the thread CPU time of its scope to `*total` (null: not timed; the clock is a system call, two per
+/// message were a tenth of the replay's time).
 class CpuTimer {
  public:
-  explicit CpuTimer(double& total) : total_(total), start_(threadCpuSeconds()) {}
-  ~CpuTimer() { total_ += threadCpuSeconds() - start_; }
+  explicit CpuTimer(double* total) : total_(total), start_(total ? threadCpuSeconds() : 0.0) {}
+  ~CpuTimer() {
+    if (total_) *total_ += threadCpuSeconds() - start_;
+  }
 
  private:
-  double& total_;
+  double* total_;
   double start_;
 };
 
@@ -77,10 +81,19 @@ std::optional<HdMap> BagReplay::readMap(const std::string& path) const {
 ReplayResult BagReplay::run() {
   const auto wall_start = std::chrono::steady_clock::now();
   rosbag::Bag bag(options_.input_bag, rosbag::bagmode::Read);
-  rosbag::View view(bag);
-  if (view.size() == 0) throw std::runtime_error(options_.input_bag + ": the bag has no messages");
-  const double t_begin = view.getBeginTime().toSec(), t_end = view.getEndTime().toSec();
+  // Only the connections the localizer (or --copy) reads are decompressed and parsed: the inputs, their
+  // CameraInfo, TF and the map; the outputs are stamped on the whole bag's time span, as before.
+  rosbag::View all(bag);
+  if (all.size() == 0) throw std::runtime_error(options_.input_bag + ": the bag has no messages");
+  const double t_begin = all.getBeginTime().toSec(), t_end = all.getEndTime().toSec();
   result_.bag_duration_s = t_end - t_begin;
+  input_topics_.clear();
+  info_topics_.clear();
+  for (const InputParams& in : params_.inputs) {
+    input_topics_.push_back(normalizeTopic(in.topic));
+    info_topics_.push_back(in.camera_info_topic.empty() ? std::string() : normalizeTopic(in.camera_info_topic));
+  }
+  rosbag::View view(bag, [this](const rosbag::ConnectionInfo* c) { return wanted(*c); });
 
   // The whole bag fits in the TF cache: a message may look up any transform of its time.
   tf_ = std::make_shared<tf2::BufferCore>(ros::Duration(result_.bag_duration_s + 60.0));
@@ -89,6 +102,8 @@ ReplayResult BagReplay::run() {
                                             if (level != LocalizerCore::LogLevel::kInfo)
                                               std::fprintf(stderr, "dkff_replay: %s\n", text.c_str());
                                           });
+  // The bag is read in record order: nothing to wait for unless asked.
+  core_->setWaitForInputs(params_.wait_for_inputs == "always");
 
   if (!options_.map_bag.empty()) {
     std::optional<HdMap> map = readMap(options_.map_bag);
@@ -139,6 +154,21 @@ ReplayResult BagReplay::run() {
   return result_;
 }
 
+bool BagReplay::wanted(const rosbag::ConnectionInfo& c) const {
+  const std::string topic = normalizeTopic(c.topic);
+  if (topic == "tf" || topic == "tf_static") return true;
+  if (c.datatype == kHdMapType && options_.map_bag.empty()) return true;
+  auto has = [&topic](const std::vector<std::string>& topics) {
+    return std::find(topics.begin(), topics.end(), topic) != topics.end();
+  };
+  if (has(input_topics_) || has(info_topics_)) return true;
+  if (options_.output_bag.empty()) return false;
+  for (const auto& copy : options_.copy_topics) {
+    if (normalizeTopic(copy) == topic) return true;
+  }
+  return false;
+}
+
 void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
   const std::string topic = normalizeTopic(m.getTopic());
   if (topic == "tf" || topic == "tf_static") {
@@ -153,21 +183,21 @@ void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
     }
   } else if (m.getDataType() == kHdMapType && options_.map_bag.empty()) {
     if (HdMap::ConstPtr map = m.instantiate<HdMap>()) {
-      CpuTimer timer(result_.core_s);
+      CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
       core_->setMap(*map);
       result_.had_map = true;
     }
   }
   for (std::size_t i = 0; i < params_.inputs.size(); ++i) {
     const InputParams& in = params_.inputs[i];
-    if (!in.camera_info_topic.empty() && normalizeTopic(in.camera_info_topic) == topic) {
+    if (!info_topics_[i].empty() && info_topics_[i] == topic) {
       if (auto msg = m.instantiate<sensor_msgs::CameraInfo>()) {
-        CpuTimer timer(result_.core_s);
+        CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
         core_->addCameraInfo(i, *msg);
       }
     }
-    if (normalizeTopic(in.topic) != topic) continue;
-    CpuTimer timer(result_.core_s);
+    if (input_topics_[i] != topic) continue;
+    CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
     bool used = true;
     switch (in.type) {
       case InputType::kGps:
@@ -240,9 +270,10 @@ void BagReplay::emitOutputs(double t_s) {
   stamp.fromSec(t_s);
   bool have_estimate = false;
   {
-    CpuTimer timer(result_.core_s);
+    CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
     core_->update(t_s);
-    status = core_->filterStatus(stamp);
+    // The status is built only for a reader: the output bag, or the status CSV when a row is due.
+    if (writing_bag_ || (status_csv_ != nullptr && t_s >= next_status_s_)) status = core_->filterStatus(stamp);
     have_estimate = core_->odometry(t_s, odom);
   }
   if (writing_bag_) {

@@ -6,6 +6,7 @@
 
 #include <dkff_localization/HdMap.h>
 #include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <tf2/buffer_core.h>
 
 #include <cstdio>
@@ -28,12 +29,13 @@ struct ReplayOptions {
   std::string node_name = "dkff_localization";  ///< namespace of ~local_filters in the output bag
   std::vector<std::string> copy_topics = {"ground_truth/odom", "gps/fix", "map"};
   double status_period_s = 1.0;  ///< [s] bag time between rows of status_csv
+  bool time_core = false;        ///< measure ReplayResult::core_s (thread CPU around every localizer call)
 };
 
 struct ReplayResult {
   double bag_duration_s = 0.0;  ///< [s] record time from the first to the last message
   double wall_s = 0.0;          ///< [s] whole replay, bag reading and writing included
-  double core_s = 0.0;          ///< [s] CPU spent inside LocalizerCore (messages, update, outputs)
+  double core_s = 0.0;          ///< [s] CPU spent inside LocalizerCore (messages, update, outputs); time_core
   std::size_t messages = 0;     ///< input messages given to the localizer
   std::size_t estimates = 0;    ///< odometry/filtered outputs
   bool had_map = false;
@@ -48,6 +50,8 @@ class BagReplay {
   ReplayResult run();
 
  private:
+  /// A connection the replay reads: an input, its CameraInfo, TF, the map, or a --copy topic.
+  bool wanted(const rosbag::ConnectionInfo& c) const;
   void onMessage(const rosbag::MessageInstance& m, double now_s);
   void emitOutputs(double t_s);
   void writeStatusCsv(double t_s);
@@ -55,6 +59,7 @@ class BagReplay {
 
   LocalizerParams params_;
   ReplayOptions options_;
+  std::vector<std::string> input_topics_, info_topics_;  ///< per input, normalized (info: "" = none)
   std::shared_ptr<tf2::BufferCore> tf_;
   std::unique_ptr<LocalizerCore> core_;
   rosbag::Bag out_;

@@ -1,11 +1,12 @@
 // dkff_replay: replays a bag through the localizer offline, as fast as the CPU allows (no roscore).
 //
 //   dkff_replay [--config FILE]... [--set KEY=YAML]... [--map-bag BAG] [--output OUT.bag] [--csv EST.csv]
-//               [--status-csv STATUS.csv] [--summary SUMMARY.json] INPUT.bag
+//               [--status-csv STATUS.csv] [--summary SUMMARY.json] [--time-core] INPUT.bag
 //
 // Configs load like the node's rosparam files (config/default.yaml first, then a sensor set over it); --set
 // overrides one key afterwards (dotted path, YAML value: --set model=2d, --set initialization.mode=pose).
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -22,7 +23,7 @@ using dkff_localization::replay::ReplayOptions;
 const char* kUsage =
     "usage: dkff_replay [--config FILE]... [--set KEY=YAML]... [--map-bag BAG] [--output OUT.bag]\n"
     "                   [--csv ESTIMATE.csv] [--status-csv STATUS.csv] [--summary SUMMARY.json]\n"
-    "                   [--copy TOPIC,...] [--node-name NAME] INPUT.bag\n"
+    "                   [--copy TOPIC,...] [--node-name NAME] [--time-core] INPUT.bag\n"
     "  --config FILE   localizer parameters (YAML, as loaded into the node's namespace); repeatable, later\n"
     "                  files merge over earlier ones (list values such as `inputs` are replaced)\n"
     "  --set KEY=YAML  override one parameter after the files (dotted key), e.g. --set model=2d\n"
@@ -30,7 +31,8 @@ const char* kUsage =
     "  --output BAG    write odometry/filtered, <node-name>/local_filters and the --copy topics\n"
     "  --csv FILE      estimate as CSV (stamp_s, x_m, y_m, z_m, yaw_rad, cov_00..cov_55)\n"
     "  --status-csv F  local filter statuses once per second of bag time\n"
-    "  --summary FILE  timing and counts as JSON\n"
+    "  --summary FILE  timing and counts as JSON (with the CPU inside the localizer, as --time-core)\n"
+    "  --time-core     measure the thread CPU inside the localizer (two system calls per message)\n"
     "  --copy TOPICS   comma-separated topics copied to --output (default ground_truth/odom,gps/fix,map)\n";
 
 std::vector<std::string> splitComma(const std::string& s) {
@@ -57,6 +59,10 @@ int main(int argc, char** argv) {
   using namespace dkff_localization;
   XmlRpc::XmlRpcValue tree;
   tree.begin();
+  // rosbag::Bag loads its encryptor plugins through rospack, which crawls every package (thousands of stat
+  // calls, a tenth of a replay) whenever its cache is older than ROS_CACHE_TIMEOUT (60 s by default). The
+  // plugins do not change between replays: an hour, unless the environment says otherwise.
+  setenv("ROS_CACHE_TIMEOUT", "3600", 0);
   ReplayOptions options;
   std::string summary_path;
   std::vector<std::string> positional;
@@ -88,6 +94,9 @@ int main(int argc, char** argv) {
         options.status_csv = value();
       } else if (a == "--summary") {
         summary_path = value();
+        options.time_core = true;
+      } else if (a == "--time-core") {
+        options.time_core = true;
       } else if (a == "--copy") {
         options.copy_topics = splitComma(value());
       } else if (a == "--node-name") {
@@ -122,11 +131,11 @@ int main(int argc, char** argv) {
     return fail(e.what());
   }
   const double factor = r.wall_s > 0.0 ? r.bag_duration_s / r.wall_s : 0.0;
-  std::printf(
-      "dkff_replay: %.1f s of bag in %.3f s wall (%.0fx real time), %.3f s CPU in the localizer; "
-      "%zu input messages, %zu estimates%s\n",
-      r.bag_duration_s, r.wall_s, factor, r.core_s, r.messages, r.estimates,
-      r.had_map ? "" : " (no HdMap: map inputs unused)");
+  char core[64] = "";
+  if (options.time_core) std::snprintf(core, sizeof(core), ", %.3f s CPU in the localizer", r.core_s);
+  std::printf("dkff_replay: %.1f s of bag in %.3f s wall (%.0fx real time)%s; %zu input messages, %zu estimates%s\n",
+              r.bag_duration_s, r.wall_s, factor, core, r.messages, r.estimates,
+              r.had_map ? "" : " (no HdMap: map inputs unused)");
   if (!summary_path.empty()) {
     std::ofstream f(summary_path);
     f << "{\"bag_duration_s\": " << r.bag_duration_s << ", \"wall_s\": " << r.wall_s

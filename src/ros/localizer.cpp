@@ -2,9 +2,13 @@
 
 #include <dkff_localization/GetMapRegion.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <boost/function.hpp>
+#include <algorithm>
+#include <cmath>
 #include <iostream>
+#include <limits>
 
 #include "dkff_localization/ros/diagnostics.h"
 #include "dkff_localization/ros/message_checks.h"
@@ -61,7 +65,10 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   core_ = std::make_unique<LocalizerCore>(
       params, tf_buffer_, [this](LocalizerCore::LogLevel level, const std::string& text) { logFromCore(level, text); });
 
+  core_->setWaitForInputs(params.wait_for_inputs == "always" ||
+                          (params.wait_for_inputs == "auto" && ros::Time::isSimTime()));
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>(names::kOdometryOutput, 10);
+  tf_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", 100);
   status_pub_ = pnh_.advertise<LocalFilterStatusArray>(names::kLocalFilters, 10);
   subscribeInputs();
   initial_pose_sub_ = nh_.subscribe(names::kInitialPose, 1, &Localizer::onInitialPose, this);
@@ -73,10 +80,12 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
     map_sub_ = nh_.subscribe(names::kMap, 1, &Localizer::onMap, this);
   } else if (params.map.source == "service") {
     region_client_ = nh_.serviceClient<GetMapRegion>(names::kMapRegionService);
-    ros::TimerOptions options(ros::Duration(params.map.request_period_s),
-                              boost::bind(&Localizer::onMapRegionTimer, this, boost::placeholders::_1),
-                              &map_queue_);
-    region_timer_ = nh_.createTimer(options);
+    // A steady timer: a ros::Timer polls the clock every millisecond under use_sim_time (roscpp's
+    // TimerManager), and this check needs no sim time.
+    ros::SteadyTimerOptions options(ros::WallDuration(params.map.request_period_s),
+                                    boost::bind(&Localizer::onMapRegionTimer, this, boost::placeholders::_1),
+                                    &map_queue_);
+    region_timer_ = nh_.createSteadyTimer(options);
     map_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &map_queue_);
     map_spinner_->start();
   }
@@ -94,7 +103,13 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
     });
   }
 
-  timer_ = nh_.createTimer(ros::Duration(1.0 / params.frequency_hz), &Localizer::onTimer, this);
+  if (ros::Time::isSimTime()) {
+    // Ticks from /clock itself: roscpp's ros::Timer wakes every millisecond of wall time under sim time to
+    // look at the clock (3 % of a core idle); this callback runs once per clock message and works on ticks only.
+    clock_sub_ = nh_.subscribe("/clock", 10, &Localizer::onClock, this, ros::TransportHints().tcpNoDelay());
+  } else {
+    timer_ = nh_.createTimer(ros::Duration(1.0 / params.frequency_hz), &Localizer::onTimer, this);
+  }
   ROS_INFO("dkff_localization: %s model, %s profile, %zu inputs, output at %.1f Hz", params.model.c_str(),
            params.carProfile() ? "car" : "skid", params.inputs.size(), params.frequency_hz);
 }
@@ -117,104 +132,133 @@ Localizer::~Localizer() {
   }
 }
 
-namespace {
-
-/// Subscribes `topic` with a callback taking the message by const reference.
-template <class M, class F>
-ros::Subscriber subscribeInput(ros::NodeHandle& nh, const std::string& topic, int queue_size, F callback) {
-  boost::function<void(const boost::shared_ptr<const M>&)> cb = [callback](const boost::shared_ptr<const M>& m) {
-    callback(*m);
+template <class M>
+ros::Subscriber Localizer::subscribeInput(std::size_t input, AddMessage<M> add) {
+  const InputParams& in = core_->params().inputs[input];
+  // By shared pointer: from a publisher in the same nodelet manager the message arrives without a copy.
+  using Ptr = boost::shared_ptr<const M>;
+  boost::function<void(const Ptr&)> cb = [this, input, add](const Ptr& m) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    countSequence(input, m->header.seq);
+    (core_.get()->*add)(input, *m, receiveTime(input, m->header.stamp.toSec()));
   };
-  return nh.subscribe<M>(topic, queue_size, cb, ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  return nh_.subscribe<M>(in.topic, in.queue_size, cb, ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 }
-
-}  // namespace
 
 void Localizer::subscribeInputs() {
   const auto& inputs = core_->params().inputs;
+  sequence_gaps_.assign(inputs.size(), SequenceGaps());
+  newest_stamp_s_.assign(inputs.size(), -std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < inputs.size(); ++i) {
-    const InputParams& in = inputs[i];
-    auto now = [] { return ros::Time::now().toSec(); };
-    switch (in.type) {
+    switch (inputs[i].type) {
       case InputType::kGps:
-        subscribers_.push_back(subscribeInput<sensor_msgs::NavSatFix>(nh_, in.topic, in.queue_size, [=](const auto& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          core_->addGps(i, m, now());
-        }));
+        subscribers_.push_back(subscribeInput<sensor_msgs::NavSatFix>(i, &LocalizerCore::addGps));
         break;
       case InputType::kOdometry:
-        subscribers_.push_back(subscribeInput<nav_msgs::Odometry>(nh_, in.topic, in.queue_size, [=](const auto& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          core_->addOdometry(i, m, now());
-        }));
+        subscribers_.push_back(subscribeInput<nav_msgs::Odometry>(i, &LocalizerCore::addOdometry));
         break;
       case InputType::kImu:
-        subscribers_.push_back(subscribeInput<sensor_msgs::Imu>(nh_, in.topic, in.queue_size, [=](const auto& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          core_->addImu(i, m, now());
-        }));
+        subscribers_.push_back(subscribeInput<sensor_msgs::Imu>(i, &LocalizerCore::addImu));
         break;
       case InputType::kSteering:
-        subscribers_.push_back(subscribeInput<SteeringAngle>(nh_, in.topic, in.queue_size, [=](const auto& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          core_->addSteering(i, m, now());
-        }));
+        subscribers_.push_back(subscribeInput<SteeringAngle>(i, &LocalizerCore::addSteering));
         break;
       case InputType::kRoadHeight:
-        subscribers_.push_back(subscribeInput<RoadHeight>(nh_, in.topic, in.queue_size, [=](const auto& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          core_->addRoadHeight(i, m, now());
-        }));
+        subscribers_.push_back(subscribeInput<RoadHeight>(i, &LocalizerCore::addRoadHeight));
         break;
       case InputType::kPoints3d:
-        subscribers_.push_back(subscribeInput<PointDetectionArray>(nh_, in.topic, in.queue_size, [=](const auto& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          core_->addPointDetections(i, m, now());
-        }));
+        subscribers_.push_back(subscribeInput<PointDetectionArray>(i, &LocalizerCore::addPointDetections));
         break;
       case InputType::kCameraPoints:
-        subscribers_.push_back(subscribeInput<ImagePointArray>(nh_, in.topic, in.queue_size, [=](const auto& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          core_->addCameraPoints(i, m, now());
-        }));
+        subscribers_.push_back(subscribeInput<ImagePointArray>(i, &LocalizerCore::addCameraPoints));
         break;
       case InputType::kCameraLines:
-        subscribers_.push_back(subscribeInput<ImageLineArray>(nh_, in.topic, in.queue_size, [=](const auto& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          core_->addCameraLines(i, m, now());
-        }));
+        subscribers_.push_back(subscribeInput<ImageLineArray>(i, &LocalizerCore::addCameraLines));
         break;
     }
-    if (!in.camera_info_topic.empty()) {
-      subscribers_.push_back(subscribeInput<sensor_msgs::CameraInfo>(nh_, in.camera_info_topic, 1, [=](const auto& m) {
+    if (!inputs[i].camera_info_topic.empty()) {
+      using InfoPtr = sensor_msgs::CameraInfoConstPtr;
+      boost::function<void(const InfoPtr&)> cb = [this, i](const InfoPtr& m) {
         std::lock_guard<std::mutex> lock(mutex_);
-        core_->addCameraInfo(i, m);
-      }));
+        core_->addCameraInfo(i, *m);
+      };
+      subscribers_.push_back(nh_.subscribe<sensor_msgs::CameraInfo>(inputs[i].camera_info_topic, 1, cb));
     }
   }
 }
 
-void Localizer::onTimer(const ros::TimerEvent&) {
-  const ros::Time now = ros::Time::now();
+double Localizer::receiveTime(std::size_t input, double stamp_s) {
+  const double clock_s = ros::Time::now().toSec();
+  if (!ros::Time::isSimTime()) return clock_s;
+  // A fast or loaded `rosbag play` publishes /clock behind its messages (by seconds at -r 100). A message not
+  // ahead of the newest stamp of the other inputs is bag time, not a sensor clock running ahead; one input
+  // far ahead of the clock and of the others still is.
+  double others_s = -std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < newest_stamp_s_.size(); ++j) {
+    if (j != input) others_s = std::max(others_s, newest_stamp_s_[j]);
+  }
+  newest_stamp_s_[input] = std::max(newest_stamp_s_[input], stamp_s);
+  return std::max(clock_s, std::min(stamp_s, others_s));
+}
+
+void Localizer::countSequence(std::size_t input, std::uint32_t seq) {
+  SequenceGaps& g = sequence_gaps_[input];
+  // header.seq counts up per publisher: a step of more than one is messages lost on the way. A restart (seq
+  // going back), a bag loop, or a publisher that leaves seq at 0 count nothing.
+  if (g.seen && seq > g.last && seq - g.last > 1) g.missed += seq - g.last - 1;
+  g.seen = true;
+  g.last = seq;
+}
+
+void Localizer::onClock(const rosgraph_msgs::ClockConstPtr& msg) {
+  // On the grid of output periods, as dkff_replay ticks; a clock that went back (a bag loop) starts again.
+  const double t_s = msg->clock.toSec(), period_s = 1.0 / core_->params().frequency_hz;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);  // a nodelet manager may run two clock callbacks at once
+    if (t_s < next_tick_s_ && next_tick_s_ - t_s <= period_s) return;
+    next_tick_s_ = (std::floor(t_s / period_s) + 1.0) * period_s;
+  }
+  tick(msg->clock);
+}
+
+void Localizer::onTimer(const ros::TimerEvent&) { tick(ros::Time::now()); }
+
+void Localizer::tick(const ros::Time& now) {
   if (now.isZero()) return;  // use_sim_time without /clock yet
   {
     std::lock_guard<std::mutex> lock(mutex_);
     core_->update(now.toSec());
+    publishStatus(now);
     publish(now);
   }
   diagnostics_->update();
 }
 
+void Localizer::publishStatus(const ros::Time& now) {
+  // Its readers are monitors: a few times a second, on the output tick at or after the due time. A clock that
+  // went back (a bag loop) starts the schedule again.
+  const ros::Duration period(1.0 / core_->params().local_filters_frequency_hz);
+  if (now < next_status_time_ && next_status_time_ - now <= period) return;
+  next_status_time_ = now + period;
+  if (status_pub_.getNumSubscribers() == 0) return;
+  auto status = boost::make_shared<LocalFilterStatusArray>(core_->filterStatus(now));
+  for (std::size_t i = 0; i < status->filters.size() && i < sequence_gaps_.size(); ++i) {
+    status->filters[i].dropped_queue = sequence_gaps_[i].missed;
+  }
+  status_pub_.publish(status);
+}
+
 void Localizer::publish(const ros::Time& now) {
   const LocalizerParams& p = core_->params();
-  status_pub_.publish(core_->filterStatus(now));
-  nav_msgs::Odometry odom;
-  if (!core_->odometry(now.toSec(), odom)) return;
+  // Published by shared pointer and not changed after: a subscriber in the same nodelet manager shares it.
+  const auto out = boost::make_shared<nav_msgs::Odometry>();
+  if (!core_->odometry(now.toSec(), *out)) return;
+  const nav_msgs::Odometry& odom = *out;
   // The sim clock may not have advanced since the last tick: publish each stamp once (a clock jump back
   // resets the filter and is let through).
   if (odom.header.stamp == last_output_stamp_) return;
   last_output_stamp_ = odom.header.stamp;
-  odom_pub_.publish(odom);
+  odom_pub_.publish(out);
   if (!p.publish_tf) return;
 
   const core::Isometry3 map_T_base = poseToIsometry(odom.pose.pose);
@@ -243,11 +287,19 @@ void Localizer::publish(const ros::Time& now) {
                         p.base_frame.c_str(), error.c_str());
       return;
     }
-    tf_broadcaster_.sendTransform(
+    sendTransform(
         toTransformMsg(map_T_base * odom_T_base.inverse(), odom.header.stamp, p.map_frame, p.odom_frame));
   } else {
-    tf_broadcaster_.sendTransform(toTransformMsg(map_T_base, odom.header.stamp, p.map_frame, p.base_frame));
+    sendTransform(toTransformMsg(map_T_base, odom.header.stamp, p.map_frame, p.base_frame));
   }
+}
+
+void Localizer::sendTransform(const geometry_msgs::TransformStamped& t) {
+  // By shared pointer, as odometry: the node's own TF listener (and one in the same nodelet manager) takes it
+  // without serializing it (tf2_ros::TransformBroadcaster publishes by value).
+  auto msg = boost::make_shared<tf2_msgs::TFMessage>();
+  msg->transforms.push_back(t);
+  tf_pub_.publish(msg);
 }
 
 void Localizer::onMap(const HdMapConstPtr& msg) {
@@ -257,7 +309,7 @@ void Localizer::onMap(const HdMapConstPtr& msg) {
            msg->landmarks.size());
 }
 
-void Localizer::onMapRegionTimer(const ros::TimerEvent&) {
+void Localizer::onMapRegionTimer(const ros::SteadyTimerEvent&) {
   const MapParams& mp = core_->params().map;
   core::Vector3 center;
   {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -17,6 +18,10 @@ namespace dkff_localization {
 namespace {
 
 constexpr double kWarnPeriodS = 5.0;  ///< one warning per input and problem per this period [s]
+
+double steadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 std::shared_ptr<const core::MotionModel> makeModel(const LocalizerParams& p) {
   if (p.is3d()) return std::make_shared<core::Filter3D>(p.motion);
@@ -44,7 +49,8 @@ LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<cons
       dkff_(std::make_unique<core::Dkff>(
           time_offsets_ ? std::shared_ptr<const core::MotionModel>(time_offsets_) : makeModel(params), params.dkff)),
       initializer_(params.initialization,
-                   time_offsets_ ? time_offsets_->base().index() : dkff_->motionModel().index()) {
+                   time_offsets_ ? time_offsets_->base().index() : dkff_->motionModel().index()),
+      watermark_(params.inputs.size(), steadySeconds()) {
   if (!tf_) throw std::invalid_argument("LocalizerCore needs a tf2 buffer");
   for (const auto& in : params_.inputs) {
     InputSlot slot;
@@ -201,6 +207,7 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     if (auto w = yawRateOf(slot.params, c.measurements.front())) initializer_.addYawRate(t_s, *w);
     return;
   }
+  if (wait_for_inputs_) watermark_.received(input, t_s, steadySeconds());
   for (auto& m : c.measurements) {
     if (time_offsets_) core::wrapForTimeOffsets(m, time_offsets_, slot.offset_state);
     if (!dkff_->addMeasurement(slot.filter_id, t_s, std::move(m))) {
@@ -390,6 +397,7 @@ void LocalizerCore::reset(const std::string& why) {
   dkff_->reset();
   initializer_.reset();
   for (auto& slot : inputs_) slot.pending.clear(), slot.recent_stamps_s.clear();
+  watermark_.reset(steadySeconds());
   log(LogLevel::kWarn, "reset: " + why);
 }
 
@@ -419,7 +427,7 @@ void LocalizerCore::update(double now_s) {
   }
 
   if (!initialized()) return;
-  dkff_->processUntil(now_s);
+  dkff_->processUntil(wait_for_inputs_ ? watermark_.fuseUntil(now_s, steadySeconds()) : now_s);
   if (!dkff_->state().allFinite() || !dkff_->covariance().allFinite()) {
     log(LogLevel::kError, "the estimate became non-finite");
     reset("non-finite estimate");

@@ -191,6 +191,9 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   p.model = r.getOneOf("model", p.model, {"2d", "3d"});
   p.vehicle_profile = r.getOneOf("vehicle_profile", p.vehicle_profile, {"auto", "car", "skid"});
   p.frequency_hz = r.getInRange("frequency", p.frequency_hz, 0.1, 1000.0);
+  p.local_filters_frequency_hz =
+      r.getInRange("local_filters_frequency", p.local_filters_frequency_hz, 0.01, 1000.0);
+  p.wait_for_inputs = r.getOneOf("wait_for_inputs", p.wait_for_inputs, {"auto", "always", "never"});
   p.map_frame = r.getString("map_frame", p.map_frame);
   if (p.map_frame.empty()) r.fail("map_frame", "must not be empty");
   p.odom_frame = r.getString("odom_frame", p.odom_frame);

@@ -1,20 +1,24 @@
 // The ROS I/O around LocalizerCore: parameters from the private namespace, one subscription per configured
 // input (and its CameraInfo), the map (latched topic or region service), initialpose, ~set_pose, ~reset and
 // ~save_time_offsets (also written to time_offsets_file on shutdown),
-// and at `frequency` Hz: odometry/filtered, TF map->odom (or map->base_link), ~local_filters and /diagnostics.
-// Used by the nodelet and the standalone node alike.
+// at `frequency` Hz: odometry/filtered and TF map->odom (or map->base_link); at `local_filters_frequency` Hz
+// ~local_filters; /diagnostics at the updater's period. Used by the nodelet and the standalone node alike:
+// inputs arrive as shared pointers and odometry goes out as one, so a nodelet manager passes them without
+// serializing (docs/PERFORMANCE_NODE.md).
 #pragma once
 
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <dkff_localization/SetPose.h>
 #include <ros/callback_queue.h>
+#include <geometry_msgs/TransformStamped.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <std_srvs/Empty.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
-#include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -43,11 +47,26 @@ class Localizer {
   ~Localizer();
 
  private:
+  template <class M>
+  using AddMessage = void (LocalizerCore::*)(std::size_t, const M&, double);
   void subscribeInputs();
+  /// Subscribes input `input` (its topic and queue_size); `add` gives each message to the core.
+  template <class M>
+  ros::Subscriber subscribeInput(std::size_t input, AddMessage<M> add);
   void onTimer(const ros::TimerEvent& e);
+  void onClock(const rosgraph_msgs::ClockConstPtr& msg);
+  /// One output tick: fuse up to `now`, publish what is due.
+  void tick(const ros::Time& now);
   void publish(const ros::Time& now);
+  void publishStatus(const ros::Time& now);
+  void sendTransform(const geometry_msgs::TransformStamped& t);
+  /// The receive time [s] given to the core: the clock; with use_sim_time not behind a stamp that the other
+  /// inputs have reached (a replay's /clock lags its messages).
+  double receiveTime(std::size_t input, double stamp_s);
+  /// Counts messages missed before input `input`'s callback: gaps in header.seq (docs/NODE.md).
+  void countSequence(std::size_t input, std::uint32_t seq);
   void onMap(const HdMapConstPtr& msg);
-  void onMapRegionTimer(const ros::TimerEvent& e);
+  void onMapRegionTimer(const ros::SteadyTimerEvent& e);
   void onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg);
   bool onSetPose(SetPose::Request& req, SetPose::Response& res);
   bool onReset(std_srvs::Empty::Request& req, std_srvs::Empty::Response& res);
@@ -58,23 +77,35 @@ class Localizer {
   ros::NodeHandle nh_, pnh_;
   std::shared_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  tf2_ros::TransformBroadcaster tf_broadcaster_;
 
   std::mutex mutex_;  ///< serializes every call into core_ (nodelet callbacks run on several threads)
   std::unique_ptr<LocalizerCore> core_;
 
   std::vector<ros::Subscriber> subscribers_;
   ros::Subscriber map_sub_, initial_pose_sub_;
-  ros::Publisher odom_pub_, status_pub_;
+  ros::Publisher odom_pub_, status_pub_, tf_pub_;
   ros::ServiceServer set_pose_srv_, reset_srv_, save_offsets_srv_;
-  ros::Timer timer_;
+  ros::Timer timer_;         ///< output ticks on system time
+  ros::Subscriber clock_sub_;  ///< output ticks with use_sim_time
+  double next_tick_s_ = 0.0;   ///< [s] sim time of the next output tick
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
 
   // The region service is called from its own queue and thread, so a slow map server never blocks fusion.
   ros::CallbackQueue map_queue_;
   std::unique_ptr<ros::AsyncSpinner> map_spinner_;
   ros::ServiceClient region_client_;
-  ros::Timer region_timer_;
+  ros::SteadyTimer region_timer_;
+
+  /// Per input: the last header.seq seen and the messages missing between consecutive ones (a subscriber or
+  /// publisher queue overflowed, or the transport lost them).
+  struct SequenceGaps {
+    bool seen = false;
+    std::uint32_t last = 0;
+    std::uint64_t missed = 0;
+  };
+  std::vector<SequenceGaps> sequence_gaps_;
+  std::vector<double> newest_stamp_s_;  ///< per input, the newest header stamp received [s]
+  ros::Time next_status_time_;  ///< ~local_filters goes out at the first output tick at or after this
 
   ros::Time last_output_stamp_;  ///< tf2 rejects a transform repeated with the same stamp
   ros::Time first_output_stamp_;  ///< start of the grace period for odom -> base_link to appear

@@ -22,6 +22,7 @@
 #include "dkff_localization/core/time_offset.h"
 #include "dkff_localization/ros/geodetic.h"
 #include "dkff_localization/ros/initializer.h"
+#include "dkff_localization/ros/input_watermark.h"
 #include "dkff_localization/ros/inputs.h"
 #include "dkff_localization/ros/map_cache.h"
 #include "dkff_localization/ros/parameters.h"
@@ -76,8 +77,10 @@ class LocalizerCore {
   /// Forgets the estimate; it starts again as configured (initialization.mode).
   void reset(const std::string& why);
 
-  /// Retries delayed messages, detects a jump back in time (reset), fuses everything up to now_s.
+  /// Retries delayed messages, detects a jump back in time (reset), fuses everything up to now_s (with
+  /// setWaitForInputs: only as far as every delivering input has reached, input_watermark.h).
   void update(double now_s);
+  void setWaitForInputs(bool wait) { wait_for_inputs_ = wait; }
 
   bool initialized() const;
   /// The fused estimate predicted to max(t_s, filter time); false before initialization.
@@ -137,6 +140,8 @@ class LocalizerCore {
   MapCache map_cache_;
   double last_now_s_ = -1.0;
   std::map<std::string, double> last_warning_s_;  ///< throttle per input and problem
+  InputWatermark watermark_;
+  bool wait_for_inputs_ = false;
 };
 
 }  // namespace dkff_localization

@@ -26,7 +26,7 @@ struct InputParams {
   std::string name;
   InputType type = InputType::kGps;
   std::string topic;
-  int queue_size = 50;
+  int queue_size = 1000;
   core::LocalFilterConfig filter;  ///< gate_probability, max_iterations, fault exclusion (name = `name`)
 
   // gps
@@ -108,6 +108,10 @@ struct LocalizerParams {
   std::string model = "3d";               ///< "2d" (Filter2D, 7 states) or "3d" (Filter3D, 13 states)
   std::string vehicle_profile = "auto";   ///< "car", "skid", or "auto" (car when a steering input exists)
   double frequency_hz = 30.0;             ///< [Hz] output rate of odometry/filtered and TF
+  double local_filters_frequency_hz = 2.0;  ///< [Hz] rate of ~local_filters (at most frequency_hz)
+  /// "always": fuse only as far as every delivering input has reached (input_watermark.h), "never": up to the
+  /// clock, "auto": always with use_sim_time (the node; dkff_replay reads in order and treats it as never).
+  std::string wait_for_inputs = "auto";
   std::string map_frame = "map";
   std::string odom_frame = "odom";        ///< empty: always publish map -> base_link
   std::string base_frame = "base_link";
