@@ -92,7 +92,7 @@ map:
 
 # One local filter per entry. Common keys:
 #   name (required, unique), type (required: gps | odometry | imu | steering | road_height | points3d |
-#   camera_points | camera_lines), topic (required), queue_size [msgs, default 1000],
+#   camera_points | camera_lines), topic (required), queue_size [msgs, default 10000],
 #   gate_probability: chi-square quantile of the Mahalanobis gate in [0, 1), 0 disables [default 0.999],
 #   max_iterations: iterated linearization steps [1..20, default 1; 3 for camera_lines],
 #   fault_exclusion: exclude the filter while inconsistent with the master [default true],

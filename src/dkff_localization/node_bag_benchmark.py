@@ -100,7 +100,7 @@ def _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_
     clock = rospy.Publisher("/clock", Clock, queue_size=10)
     _wait(lambda: clock.get_num_connections() > 0, 10.0, "the localizer did not subscribe to /clock")
     ticks = int(idle_s * clock_hz)
-    t_sim = t_begin - idle_s - 3.0
+    t_sim = t_begin - idle_s - 0.5  # ends just before the bag: its first messages are not ahead of the clock
     start_wall = time.monotonic()
     cpu0 = wall0 = None
     for k in range(ticks):

@@ -6,7 +6,6 @@
 // Configs load like the node's rosparam files (config/default.yaml first, then a sensor set over it); --set
 // overrides one key afterwards (dotted path, YAML value: --set model=2d, --set initialization.mode=pose).
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -59,10 +58,6 @@ int main(int argc, char** argv) {
   using namespace dkff_localization;
   XmlRpc::XmlRpcValue tree;
   tree.begin();
-  // rosbag::Bag loads its encryptor plugins through rospack, which crawls every package (thousands of stat
-  // calls, a tenth of a replay) whenever its cache is older than ROS_CACHE_TIMEOUT (60 s by default). The
-  // plugins do not change between replays: an hour, unless the environment says otherwise.
-  setenv("ROS_CACHE_TIMEOUT", "3600", 0);
   ReplayOptions options;
   std::string summary_path;
   std::vector<std::string> positional;

@@ -140,7 +140,7 @@ ros::Subscriber Localizer::subscribeInput(std::size_t input, AddMessage<M> add) 
   boost::function<void(const Ptr&)> cb = [this, input, add](const Ptr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     countSequence(input, m->header.seq);
-    (core_.get()->*add)(input, *m, receiveTime(input, m->header.stamp.toSec()));
+    (core_.get()->*add)(input, *m, receiveTime(m->header.stamp.toSec()));
   };
   return nh_.subscribe<M>(in.topic, in.queue_size, cb, ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 }
@@ -148,7 +148,6 @@ ros::Subscriber Localizer::subscribeInput(std::size_t input, AddMessage<M> add) 
 void Localizer::subscribeInputs() {
   const auto& inputs = core_->params().inputs;
   sequence_gaps_.assign(inputs.size(), SequenceGaps());
-  newest_stamp_s_.assign(inputs.size(), -std::numeric_limits<double>::infinity());
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     switch (inputs[i].type) {
       case InputType::kGps:
@@ -187,18 +186,17 @@ void Localizer::subscribeInputs() {
   }
 }
 
-double Localizer::receiveTime(std::size_t input, double stamp_s) {
+double Localizer::receiveTime(double stamp_s) {
   const double clock_s = ros::Time::now().toSec();
   if (!ros::Time::isSimTime()) return clock_s;
-  // A fast or loaded `rosbag play` publishes /clock behind its messages (by seconds at -r 100). A message not
-  // ahead of the newest stamp of the other inputs is bag time, not a sensor clock running ahead; one input
-  // far ahead of the clock and of the others still is.
-  double others_s = -std::numeric_limits<double>::infinity();
-  for (std::size_t j = 0; j < newest_stamp_s_.size(); ++j) {
-    if (j != input) others_s = std::max(others_s, newest_stamp_s_[j]);
+  // A fast or loaded `rosbag play` publishes /clock behind its messages (by seconds at -r 100). A message close
+  // to the newest plausible stamp of any input is bag time, not a sensor clock running ahead: its receive time
+  // is at least that stamp. One far ahead of the clock and of every other message still counts as ahead.
+  const double reference_s = std::max(clock_s, newest_stamp_s_);
+  if (stamp_s <= reference_s + core_->params().time_jump_threshold_s) {
+    newest_stamp_s_ = std::max(newest_stamp_s_, stamp_s);
   }
-  newest_stamp_s_[input] = std::max(newest_stamp_s_[input], stamp_s);
-  return std::max(clock_s, std::min(stamp_s, others_s));
+  return std::max(clock_s, std::min(stamp_s, reference_s));
 }
 
 void Localizer::countSequence(std::size_t input, std::uint32_t seq) {

@@ -58,14 +58,14 @@ sensor_msgs::Imu imuAt(double t_s) {
   return m;
 }
 
-struct Run {
+struct Drive {
   core::Vector x;
   std::uint64_t odom_used = 0, odom_late = 0;
 };
 
 /// 4 s of 50 Hz odometry and IMU; each odometry message arrives `skew_s` after the IMU message of its time; the
 /// clock is the arrival time and ticks at 30 Hz.
-Run drive(double skew_s, bool wait) {
+Drive drive(double skew_s, bool wait) {
   XmlRpc::XmlRpcValue tree;
   tree["model"] = "3d";
   tree["initialization"]["mode"] = "pose";
@@ -96,7 +96,7 @@ Run drive(double skew_s, bool wait) {
     }
   }
   core.update(10.0);  // long after the last message: every input has stopped and nothing holds
-  Run r;
+  Drive r;
   core::Matrix P;
   EXPECT_TRUE(core.estimate(5.0, r.x, P));
   r.odom_used = core.filterStats(0).used;
@@ -105,16 +105,21 @@ Run drive(double skew_s, bool wait) {
 }
 
 TEST(WaitForInputs, SkewedDeliveryGivesTheInOrderEstimate) {
-  const Run in_order = drive(0.0, true);
-  const Run skewed = drive(1.0, true);  // twice out_of_order_window
+  const Drive in_order = drive(0.0, true);
+  const Drive skewed = drive(1.0, true);  // twice out_of_order_window
   EXPECT_EQ(in_order.odom_late, 0u);
   EXPECT_EQ(skewed.odom_late, 0u);
   EXPECT_EQ(skewed.odom_used, in_order.odom_used);
   EXPECT_LT((skewed.x - in_order.x).norm(), 1e-6) << skewed.x.transpose() << "\nvs\n" << in_order.x.transpose();
 
-  const Run eager = drive(1.0, false);  // up to the clock: the odometry arrives too late
+  const Drive eager = drive(1.0, false);  // up to the clock: the odometry arrives too late
   EXPECT_GT(eager.odom_late, 0u);
 }
 
 }  // namespace
 }  // namespace dkff_localization
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}

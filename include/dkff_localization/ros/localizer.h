@@ -60,9 +60,9 @@ class Localizer {
   void publish(const ros::Time& now);
   void publishStatus(const ros::Time& now);
   void sendTransform(const geometry_msgs::TransformStamped& t);
-  /// The receive time [s] given to the core: the clock; with use_sim_time not behind a stamp that the other
-  /// inputs have reached (a replay's /clock lags its messages).
-  double receiveTime(std::size_t input, double stamp_s);
+  /// The receive time [s] given to the core: the clock; with use_sim_time not behind the newest plausible
+  /// stamp of the inputs (a replay's /clock lags its messages).
+  double receiveTime(double stamp_s);
   /// Counts messages missed before input `input`'s callback: gaps in header.seq (docs/NODE.md).
   void countSequence(std::size_t input, std::uint32_t seq);
   void onMap(const HdMapConstPtr& msg);
@@ -104,7 +104,7 @@ class Localizer {
     std::uint64_t missed = 0;
   };
   std::vector<SequenceGaps> sequence_gaps_;
-  std::vector<double> newest_stamp_s_;  ///< per input, the newest header stamp received [s]
+  double newest_stamp_s_ = 0.0;  ///< [s] the newest header stamp not far ahead of the clock or of the others
   ros::Time next_status_time_;  ///< ~local_filters goes out at the first output tick at or after this
 
   ros::Time last_output_stamp_;  ///< tf2 rejects a transform repeated with the same stamp

@@ -26,7 +26,7 @@ struct InputParams {
   std::string name;
   InputType type = InputType::kGps;
   std::string topic;
-  int queue_size = 1000;
+  int queue_size = 10000;
   core::LocalFilterConfig filter;  ///< gate_probability, max_iterations, fault exclusion (name = `name`)
 
   // gps
