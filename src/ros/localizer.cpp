@@ -193,7 +193,8 @@ double Localizer::receiveTime(double stamp_s) {
   // to the newest plausible stamp of any input is bag time, not a sensor clock running ahead: its receive time
   // is at least that stamp. One far ahead of the clock and of every other message still counts as ahead.
   const double reference_s = std::max(clock_s, newest_stamp_s_);
-  if (stamp_s <= reference_s + core_->params().time_jump_threshold_s) {
+  // Before the first /clock (0) every stamp is plausible: the data starts the reference.
+  if (clock_s <= 0.0 || stamp_s <= reference_s + core_->params().time_jump_threshold_s) {
     newest_stamp_s_ = std::max(newest_stamp_s_, stamp_s);
   }
   return std::max(clock_s, std::min(stamp_s, reference_s));

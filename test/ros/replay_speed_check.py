@@ -6,6 +6,7 @@ the node computes when every message arrives in time. The node's last odometry/f
 ~tolerance [m] of the replay's estimate interpolated at the same stamp, with no message dropped on the way
 (~local_filters dropped_queue: header.seq gaps) or by the filter (dropped_late).
 ~bag: relative to the package's real directory; absent -> skipped. ~configs: the replay's --config files.
+~play_queue: rosbag play --queue (a publisher drops its oldest message for a subscriber that reads too slowly).
 """
 import bisect
 import csv
@@ -64,7 +65,9 @@ class ReplaySpeedCheck(unittest.TestCase):
             time.sleep(0.1)
         self.assertGreater(sub.get_num_connections(), 0, "the localizer did not come up")
         rate = str(rospy.get_param("~play_rate"))
-        subprocess.run(["rosbag", "play", "--clock", "-q", "-d", "1", "-r", rate, bag], check=True, timeout=600)
+        queue = str(rospy.get_param("~play_queue", 100))  # rosbag play's publisher queue (its default: 100)
+        subprocess.run(["rosbag", "play", "--clock", "-q", "-d", "1", "-r", rate, "--queue", queue, bag], check=True,
+                       timeout=600)
         time.sleep(2.0)  # the node works off its queues
         with rosbag.Bag(bag) as b:
             t_end = b.get_end_time()
