@@ -33,8 +33,8 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core
   CATKIN_DEPENDS
-    diagnostic_msgs geometry_msgs message_runtime nav_msgs nodelet roscpp sensor_msgs std_msgs std_srvs
-    visualization_msgs
+    diagnostic_msgs geometry_msgs message_runtime nav_msgs nodelet roscpp rosgraph_msgs sensor_msgs std_msgs
+    std_srvs visualization_msgs
   DEPENDS EIGEN3)
 
 # The core is defined before include_directories(): its target sees Eigen and its own headers only.

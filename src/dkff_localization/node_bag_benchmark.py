@@ -44,14 +44,15 @@ def config_topics(config_paths):
 
 
 def run(bag_path, config_path, rate, idle_s=10.0, clock_hz=100.0, nodelet=False, node="/dkff_localization",
-        perf_path=None):
+        perf_path=None, play_queue=10000):
     """One rate on a fresh master; returns a dict (JSON-serializable). perf_path: also profile the node
-    process during the play with `perf record` (call graphs by DWARF unwinding) into this file."""
+    process during the play with `perf record` (call graphs by DWARF unwinding) into this file. play_queue:
+    rosbag play --queue (its default of 100 drops messages for a subscriber that reads late)."""
     port = free_port()
     os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
     launch = start_localizer(port, os.path.abspath(config_path), nodelet, "use_sim_time:=true")
     try:
-        return _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_path)
+        return _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_path, play_queue)
     finally:
         stop(launch)
 
@@ -80,7 +81,7 @@ def _subscribed(process, topics):
     return all(process in subs.get(t.lstrip("/"), []) for t in topics)
 
 
-def _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_path):
+def _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_path, play_queue):
     _wait(rosgraph.is_master_online, 30.0, "the ROS master did not come up")
     rospy.init_node("benchmark_node", disable_signals=True)
     outputs = []  # (stamp [s], x, y, z)
@@ -121,7 +122,7 @@ def _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_
         time.sleep(1.0)
     cpu0, wall0 = cpu_s(pid), time.monotonic()
     subprocess.run(["rosbag", "play", "--clock", "-q", "-d", str(PLAY_DELAY_S), "-r", str(rate),
-                    "--hz", str(clock_hz), bag_path], check=True, timeout=3600,
+                    "--hz", str(clock_hz), "--queue", str(play_queue), bag_path], check=True, timeout=3600,
                    stdout=subprocess.DEVNULL)
     play_wall = time.monotonic() - wall0 - PLAY_DELAY_S
     time.sleep(SETTLE_S)
@@ -153,7 +154,7 @@ def _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_
             "play_cpu_s": play_cpu, "play_wall_s": play_wall,
             "clocked_wall_s": clocked_wall, "cpu_per_message_s": play_cpu / messages,
             "marginal_per_message_s": marginal_s, "filters": filters, "final": final[-1] if final else None,
-            "trajectory": final, "load_average": os.getloadavg(), "clock_hz": clock_hz}
+            "trajectory": final, "load_average": os.getloadavg(), "clock_hz": clock_hz, "play_queue": play_queue}
 
 
 def position_at(trajectory, t_s):
@@ -192,8 +193,8 @@ def report(results):
             r["rate"], r["messages"], 1e6 * r["cpu_per_message_s"], 100.0 * r["idle_fraction"],
             1e6 * r["marginal_per_message_s"], drops[0], drops[1], drops[2], stamp, where, against))
     lines.append("")
-    lines.append("/clock at %.0f Hz; load average at the end of each run: %s" % (
-        results[0]["clock_hz"] if results else 0.0,
+    lines.append("/clock at %.0f Hz, rosbag play --queue %d; load average at the end of each run: %s" % (
+        results[0]["clock_hz"] if results else 0.0, results[0].get("play_queue", 100) if results else 0,
         "; ".join("%gx: %.1f %.1f %.1f" % (r["rate"], *r["load_average"]) for r in results)))
     return "\n".join(lines)
 
