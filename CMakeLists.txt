@@ -15,7 +15,8 @@ endif()
 
 find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs diagnostic_updater geometry_msgs image_geometry message_generation nav_msgs nodelet
-  pluginlib rosbag roscpp sensor_msgs std_msgs std_srvs tf2 tf2_geometry_msgs tf2_ros visualization_msgs)
+  pluginlib rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_geometry_msgs tf2_msgs tf2_ros
+  visualization_msgs)
 find_package(Eigen3 REQUIRED)
 
 catkin_python_setup()
@@ -32,8 +33,8 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES ${PROJECT_NAME}_core
   CATKIN_DEPENDS
-    diagnostic_msgs geometry_msgs message_runtime nav_msgs nodelet roscpp sensor_msgs std_msgs std_srvs
-    visualization_msgs
+    diagnostic_msgs geometry_msgs message_runtime nav_msgs nodelet roscpp rosgraph_msgs sensor_msgs std_msgs
+    std_srvs visualization_msgs
   DEPENDS EIGEN3)
 
 # The core is defined before include_directories(): its target sees Eigen and its own headers only.
