@@ -1,0 +1,313 @@
+// The lane-marking detector's image part: top-hat, paint runs, chains; line_fit.cpp does the geometry.
+#include "dkff_localization/detector/lane_marking_detector.h"
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+
+#include "dkff_localization/detector/line_fit.h"
+
+namespace dkff_localization {
+namespace detector {
+
+namespace {
+
+void require(bool ok, const std::string& field, const std::string& problem) {
+  if (!ok) throw std::invalid_argument(field + ": " + problem);
+}
+
+/// A chain of run centres: one per row of the (possibly transposed) mask, in row order.
+struct Chain {
+  std::vector<cv::Point2d> raw;  ///< input-image pixels
+  int last_row = 0;
+  int last_start = 0, last_end = 0;  ///< run [start, end) in the last row
+  bool open = true;
+};
+
+/// A straight piece: rectified points with their input-image counterparts, and its fit.
+struct Piece {
+  std::vector<cv::Point2d> rect, raw;
+  LineFit fit;
+  bool alive = true;
+};
+
+/// Paint runs of each row of `tophat` where `mask` is set, linked into chains. `transposed`: the row index is
+/// the image column (the vertical pass), the run axis the image row. `offset` adds the ROI's first image row.
+void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, int offset,
+                   const DetectorParams& p, std::vector<std::vector<cv::Point2d>>& out) {
+  std::vector<Chain> chains;
+  std::vector<int> active;  // indices of open chains
+  struct Run {
+    int start, end;
+    double center;
+    int chain = -1, overlaps = 0;
+  };
+  std::vector<Run> runs;
+  for (int r = 0; r < mask.rows; ++r) {
+    const uint8_t* m = mask.ptr<uint8_t>(r);
+    const uint8_t* t = tophat.ptr<uint8_t>(r);
+    runs.clear();
+    for (int c = 0; c < mask.cols;) {
+      if (!m[c]) {
+        ++c;
+        continue;
+      }
+      const int start = c;
+      double w = 0.0, wc = 0.0;
+      while (c < mask.cols && m[c]) {
+        w += t[c];
+        wc += t[c] * static_cast<double>(c);
+        ++c;
+      }
+      const int len = c - start;
+      if (len >= p.min_run_px && len <= p.max_marking_width_px && w > 0.0) runs.push_back({start, c, wc / w});
+    }
+    // A chain continues with a run only when they overlap one to one; splits and joins start new chains.
+    std::vector<int> chain_overlaps(active.size(), 0);
+    for (auto& run : runs) {
+      for (std::size_t k = 0; k < active.size(); ++k) {
+        const Chain& ch = chains[active[k]];
+        if (run.start <= ch.last_end && run.end >= ch.last_start) {
+          ++run.overlaps;
+          ++chain_overlaps[k];
+          run.chain = static_cast<int>(k);
+        }
+      }
+    }
+    std::vector<bool> extended(active.size(), false);
+    std::vector<int> next_active;
+    for (auto& run : runs) {
+      const cv::Point2d pt = transposed ? cv::Point2d(r, run.center + offset) : cv::Point2d(run.center, r + offset);
+      if (run.overlaps == 1 && chain_overlaps[run.chain] == 1) {
+        Chain& ch = chains[active[run.chain]];
+        ch.raw.push_back(pt);
+        ch.last_row = r;
+        ch.last_start = run.start;
+        ch.last_end = run.end;
+        extended[run.chain] = true;
+        next_active.push_back(active[run.chain]);
+      } else {
+        if (run.overlaps > 0) {  // a join or split: the chains involved end here
+          for (std::size_t k = 0; k < active.size(); ++k) {
+            const Chain& ch = chains[active[k]];
+            if (run.start <= ch.last_end && run.end >= ch.last_start) chains[active[k]].open = false;
+          }
+        }
+        Chain ch;
+        ch.raw.push_back(pt);
+        ch.last_row = r;
+        ch.last_start = run.start;
+        ch.last_end = run.end;
+        chains.push_back(std::move(ch));
+        next_active.push_back(static_cast<int>(chains.size()) - 1);
+      }
+    }
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      Chain& ch = chains[active[k]];
+      if (!extended[k] && ch.open && r - ch.last_row <= p.max_gap_rows && chain_overlaps[k] == 0) {
+        next_active.push_back(active[k]);  // a short gap (noise, a thin shadow edge)
+      }
+    }
+    active.clear();
+    for (int a : next_active) {
+      if (chains[a].open) active.push_back(a);
+    }
+  }
+  for (auto& ch : chains) {
+    if (static_cast<int>(ch.raw.size()) >= p.min_points) out.push_back(std::move(ch.raw));
+  }
+}
+
+/// Whether pieces a and b lie on one line with a small gap between them.
+bool collinear(const Piece& a, const Piece& b, const DetectorParams& p) {
+  if (std::abs(a.fit.direction.dot(b.fit.direction)) < std::cos(p.merge_angle_rad)) return false;
+  const cv::Point2d b0 = b.fit.at(b.fit.t_min), b1 = b.fit.at(b.fit.t_max);
+  const cv::Point2d a0 = a.fit.at(a.fit.t_min), a1 = a.fit.at(a.fit.t_max);
+  if (std::abs(a.fit.distance(b0)) > p.merge_distance_px || std::abs(a.fit.distance(b1)) > p.merge_distance_px ||
+      std::abs(b.fit.distance(a0)) > p.merge_distance_px || std::abs(b.fit.distance(a1)) > p.merge_distance_px) {
+    return false;
+  }
+  const double s0 = (b0 - a.fit.centroid).dot(a.fit.direction), s1 = (b1 - a.fit.centroid).dot(a.fit.direction);
+  const double lo = std::min(s0, s1), hi = std::max(s0, s1);
+  const double gap = std::max(lo - a.fit.t_max, a.fit.t_min - hi);
+  return gap <= p.merge_gap_px;
+}
+
+void mergePieces(std::vector<Piece>& pieces, const DetectorParams& p) {
+  bool merged = true;
+  while (merged) {
+    merged = false;
+    for (std::size_t i = 0; i < pieces.size() && !merged; ++i) {
+      if (!pieces[i].alive) continue;
+      for (std::size_t j = i + 1; j < pieces.size() && !merged; ++j) {
+        if (!pieces[j].alive || !collinear(pieces[i], pieces[j], p)) continue;
+        std::vector<cv::Point2d> rect = pieces[i].rect, raw = pieces[i].raw;
+        rect.insert(rect.end(), pieces[j].rect.begin(), pieces[j].rect.end());
+        raw.insert(raw.end(), pieces[j].raw.begin(), pieces[j].raw.end());
+        const LineFit f = fitLine(rect, 0, static_cast<int>(rect.size()));
+        if (f.n == 0 || f.max_residual > p.split_tolerance_px) continue;  // not one straight marking
+        pieces[i].rect = std::move(rect);
+        pieces[i].raw = std::move(raw);
+        pieces[i].fit = f;
+        pieces[j].alive = false;
+        merged = true;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void DetectorParams::validate() const {
+  require(roi_top_fraction >= 0.0 && roi_top_fraction < 1.0, "roi_top_fraction", "must be in [0, 1)");
+  require(roi_bottom_fraction > roi_top_fraction && roi_bottom_fraction <= 1.0, "roi_bottom_fraction",
+          "must be in (roi_top_fraction, 1]");
+  require(max_marking_width_px >= 3 && max_marking_width_px <= 1001, "max_marking_width_px", "must be in [3, 1001]");
+  require(std::isfinite(min_contrast) && min_contrast >= 0.0 && min_contrast < 255.0, "min_contrast",
+          "must be in [0, 255)");
+  require(std::isfinite(min_relative_contrast) && min_relative_contrast >= 0.0, "min_relative_contrast",
+          "must be >= 0");
+  require(min_run_px >= 1 && min_run_px <= max_marking_width_px, "min_run_px", "must be in [1, max_marking_width_px]");
+  require(max_gap_rows >= 0, "max_gap_rows", "must be >= 0");
+  require(std::isfinite(split_tolerance_px) && split_tolerance_px > 0.0, "split_tolerance_px", "must be > 0");
+  require(std::isfinite(min_length_px) && min_length_px > 0.0, "min_length_px", "must be > 0");
+  require(min_points >= 3, "min_points", "must be >= 3");
+  require(std::isfinite(merge_angle_rad) && merge_angle_rad >= 0.0 && merge_angle_rad < M_PI / 2, "merge_angle_rad",
+          "must be in [0, pi/2)");
+  require(std::isfinite(merge_distance_px) && merge_distance_px >= 0.0, "merge_distance_px", "must be >= 0");
+  require(std::isfinite(merge_gap_px) && merge_gap_px >= 0.0, "merge_gap_px", "must be >= 0");
+  require(std::isfinite(min_pixel_stddev_px) && min_pixel_stddev_px > 0.0, "min_pixel_stddev_px", "must be > 0");
+  require(std::isfinite(residual_scale) && residual_scale > 0.0, "residual_scale", "must be > 0");
+  require(max_lines >= 1, "max_lines", "must be >= 1");
+}
+
+LaneMarkingDetector::LaneMarkingDetector(const DetectorParams& params) : params_(params) { params_.validate(); }
+
+void LaneMarkingDetector::roiRows(int rows, int& top, int& bottom) const {
+  top = std::clamp(static_cast<int>(std::lround(params_.roi_top_fraction * rows)), 0, rows);
+  bottom = std::clamp(static_cast<int>(std::lround(params_.roi_bottom_fraction * rows)), top, rows);
+}
+
+std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, const CameraGeometry& camera) const {
+  if (image.empty()) throw DetectorInputError("empty image");
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4)) {
+    throw DetectorInputError("unsupported image type " + std::to_string(image.type()) +
+                             ": expected 8-bit grey, BGR or BGRA");
+  }
+  const DetectorParams& p = params_;
+  cv::Mat grey;
+  if (image.channels() == 1) {
+    grey = image;
+  } else {
+    cv::cvtColor(image, grey, image.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+  }
+  int top, bottom;
+  roiRows(grey.rows, top, bottom);
+  std::vector<DetectedLine> result;
+  if (bottom - top < 3) return result;
+  const cv::Mat roi = grey.rowRange(top, bottom);
+
+  std::vector<std::vector<cv::Point2d>> chains_rows, chains_cols;
+  for (int pass = 0; pass < 2; ++pass) {
+    // pass 0: 1 x K element (markings along the columns); pass 1: K x 1 (stop lines, along the rows).
+    const cv::Size k = pass == 0 ? cv::Size(p.max_marking_width_px, 1) : cv::Size(1, p.max_marking_width_px);
+    cv::Mat opened, tophat, threshold, mask;
+    cv::morphologyEx(roi, opened, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, k));
+    cv::subtract(roi, opened, tophat);
+    opened.convertTo(threshold, CV_8U, p.min_relative_contrast);
+    cv::max(threshold, cv::Scalar(p.min_contrast), threshold);
+    cv::compare(tophat, threshold, mask, cv::CMP_GT);
+    if (pass == 0) {
+      extractChains(tophat, mask, false, top, p, chains_rows);
+    } else {
+      cv::Mat tophat_t, mask_t;
+      cv::transpose(tophat, tophat_t);
+      cv::transpose(mask, mask_t);
+      extractChains(tophat_t, mask_t, true, top, p, chains_cols);
+    }
+  }
+
+  const cv::Point2d pp(camera.P(0, 2), camera.P(1, 2));
+  std::vector<Piece> pieces;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (auto& raw : pass == 0 ? chains_rows : chains_cols) {
+      std::vector<cv::Point2d> rect = raw;
+      if (camera.rectify) {
+        cv::Mat P(camera.P), K(camera.K), R(camera.R);
+        cv::undistortPoints(raw, rect, K, camera.D, R, P);
+      }
+      std::vector<std::pair<int, int>> spans;
+      splitStraight(rect, 0, static_cast<int>(rect.size()), p.split_tolerance_px, p.min_points, spans);
+      for (const auto& [b, e] : spans) {
+        Piece piece;
+        piece.fit = fitLine(rect, b, e);
+        if (piece.fit.n == 0) continue;
+        // Each pass keeps its own orientations, so that a diagonal marking is reported once.
+        const bool steep = std::abs(piece.fit.direction.y) >= std::abs(piece.fit.direction.x);
+        if (steep != (pass == 0)) continue;
+        piece.rect.assign(rect.begin() + b, rect.begin() + e);
+        piece.raw.assign(raw.begin() + b, raw.begin() + e);
+        pieces.push_back(std::move(piece));
+      }
+    }
+  }
+  std::sort(pieces.begin(), pieces.end(),
+            [](const Piece& a, const Piece& b) { return a.fit.length() > b.fit.length(); });
+  mergePieces(pieces, p);
+
+  for (const auto& piece : pieces) {
+    if (!piece.alive || piece.fit.n < p.min_points || piece.fit.length() < p.min_length_px) continue;
+    const LineFit& f = piece.fit;
+    DetectedLine line;
+    const cv::Point2d a = f.at(f.t_min), b = f.at(f.t_max);
+    hesseFromPoints(a, b, pp, line.rho_px, line.gamma_rad);
+    line.residual_stddev_px = std::sqrt(f.residual_var);
+    const double sigma = std::max(line.residual_stddev_px, p.min_pixel_stddev_px) * p.residual_scale;
+    line.covariance = hesseCovariance(f, f.t_min, f.t_max, sigma, pp);
+    line.endpoints_px = cv::Vec4d(a.x, a.y, b.x, b.y);
+    // Input-image endpoints: the raw centres at the extremes along the fitted line.
+    std::size_t i0 = 0, i1 = 0;
+    for (std::size_t i = 0; i < piece.rect.size(); ++i) {
+      const double t = (piece.rect[i] - f.centroid).dot(f.direction);
+      if (t < (piece.rect[i0] - f.centroid).dot(f.direction)) i0 = i;
+      if (t > (piece.rect[i1] - f.centroid).dot(f.direction)) i1 = i;
+    }
+    line.raw_endpoints_px = cv::Vec4d(piece.raw[i0].x, piece.raw[i0].y, piece.raw[i1].x, piece.raw[i1].y);
+    line.points = f.n;
+    result.push_back(line);
+    if (static_cast<int>(result.size()) >= p.max_lines) break;
+  }
+  return result;
+}
+
+cv::Mat LaneMarkingDetector::drawDetections(const cv::Mat& image, const std::vector<DetectedLine>& lines,
+                                            int roi_top_row, int roi_bottom_row) {
+  cv::Mat out;
+  if (image.channels() == 1) {
+    cv::cvtColor(image, out, cv::COLOR_GRAY2BGR);
+  } else if (image.channels() == 4) {
+    cv::cvtColor(image, out, cv::COLOR_BGRA2BGR);
+  } else {
+    out = image.clone();
+  }
+  const cv::Scalar roi_colour(255, 160, 0), line_colour(0, 255, 0), end_colour(0, 0, 255);
+  cv::line(out, cv::Point(0, roi_top_row), cv::Point(out.cols - 1, roi_top_row), roi_colour, 1);
+  cv::line(out, cv::Point(0, roi_bottom_row - 1), cv::Point(out.cols - 1, roi_bottom_row - 1), roi_colour, 1);
+  for (const auto& l : lines) {
+    const cv::Point a(cvRound(l.raw_endpoints_px[0]), cvRound(l.raw_endpoints_px[1]));
+    const cv::Point b(cvRound(l.raw_endpoints_px[2]), cvRound(l.raw_endpoints_px[3]));
+    cv::line(out, a, b, line_colour, 2, cv::LINE_AA);
+    cv::circle(out, a, 3, end_colour, -1);
+    cv::circle(out, b, 3, end_colour, -1);
+  }
+  cv::putText(out, std::to_string(lines.size()) + " lines", cv::Point(10, 25), cv::FONT_HERSHEY_SIMPLEX, 0.7,
+              line_colour, 2);
+  return out;
+}
+
+}  // namespace detector
+}  // namespace dkff_localization
