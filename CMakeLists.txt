@@ -14,7 +14,7 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
 endif()
 
 find_package(catkin REQUIRED COMPONENTS
-  diagnostic_msgs diagnostic_updater geometry_msgs image_geometry message_generation nav_msgs nodelet
+  cv_bridge diagnostic_msgs diagnostic_updater geometry_msgs image_geometry message_generation nav_msgs nodelet
   pluginlib rosbag roscpp sensor_msgs std_msgs std_srvs tf2 tf2_geometry_msgs tf2_ros visualization_msgs)
 find_package(Eigen3 REQUIRED)
 
@@ -42,6 +42,7 @@ include(cmake/core.cmake)
 include_directories(include ${catkin_INCLUDE_DIRS})
 include(cmake/ros.cmake OPTIONAL)
 include(cmake/replay.cmake OPTIONAL)
+include(cmake/detector.cmake OPTIONAL)
 
 find_package(benchmark QUIET)
 if(benchmark_FOUND AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/benchmark/bench_core.cpp")

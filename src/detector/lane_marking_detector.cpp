@@ -23,6 +23,7 @@ void require(bool ok, const std::string& field, const std::string& problem) {
 /// A chain of run centres: one per row of the (possibly transposed) mask, in row order.
 struct Chain {
   std::vector<cv::Point2d> raw;  ///< input-image pixels
+  std::vector<float> widths;     ///< [px] run lengths
   int last_row = 0;
   int last_start = 0, last_end = 0;  ///< run [start, end) in the last row
   bool open = true;
@@ -32,13 +33,15 @@ struct Chain {
 struct Piece {
   std::vector<cv::Point2d> rect, raw;
   LineFit fit;
+  double width_px = 0.0;  ///< mean paint run length (the stripe's width along the run axis)
   bool alive = true;
 };
 
 /// Paint runs of each row of `tophat` where `mask` is set, linked into chains. `transposed`: the row index is
 /// the image column (the vertical pass), the run axis the image row. `offset` adds the ROI's first image row.
 void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, int offset,
-                   const DetectorParams& p, std::vector<std::vector<cv::Point2d>>& out) {
+                   const DetectorParams& p, std::vector<std::vector<cv::Point2d>>& out,
+                   std::vector<std::vector<float>>& out_widths) {
   std::vector<Chain> chains;
   std::vector<int> active;  // indices of open chains
   struct Run {
@@ -64,7 +67,9 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
         ++c;
       }
       const int len = c - start;
-      if (len >= p.min_run_px && len <= p.max_marking_width_px && w > 0.0) runs.push_back({start, c, wc / w});
+      // A run cut by the image (ROI) border has a biased centre: the marking's end cap, not its middle.
+      const bool cut = start == 0 || c == mask.cols;
+      if (len >= p.min_run_px && len <= p.max_marking_width_px && w > 0.0 && !cut) runs.push_back({start, c, wc / w});
     }
     // A chain continues with a run only when they overlap one to one; splits and joins start new chains.
     std::vector<int> chain_overlaps(active.size(), 0);
@@ -85,6 +90,7 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
       if (run.overlaps == 1 && chain_overlaps[run.chain] == 1) {
         Chain& ch = chains[active[run.chain]];
         ch.raw.push_back(pt);
+        ch.widths.push_back(static_cast<float>(run.end - run.start));
         ch.last_row = r;
         ch.last_start = run.start;
         ch.last_end = run.end;
@@ -99,6 +105,7 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
         }
         Chain ch;
         ch.raw.push_back(pt);
+        ch.widths.push_back(static_cast<float>(run.end - run.start));
         ch.last_row = r;
         ch.last_start = run.start;
         ch.last_end = run.end;
@@ -118,7 +125,10 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
     }
   }
   for (auto& ch : chains) {
-    if (static_cast<int>(ch.raw.size()) >= p.min_points) out.push_back(std::move(ch.raw));
+    if (static_cast<int>(ch.raw.size()) >= p.min_points) {
+      out.push_back(std::move(ch.raw));
+      out_widths.push_back(std::move(ch.widths));
+    }
   }
 }
 
@@ -150,11 +160,37 @@ void mergePieces(std::vector<Piece>& pieces, const DetectorParams& p) {
         raw.insert(raw.end(), pieces[j].raw.begin(), pieces[j].raw.end());
         const LineFit f = fitLine(rect, 0, static_cast<int>(rect.size()));
         if (f.n == 0 || f.max_residual > p.split_tolerance_px) continue;  // not one straight marking
+        const double ni = pieces[i].fit.n, nj = pieces[j].fit.n;
+        pieces[i].width_px = (ni * pieces[i].width_px + nj * pieces[j].width_px) / (ni + nj);
         pieces[i].rect = std::move(rect);
         pieces[i].raw = std::move(raw);
         pieces[i].fit = f;
         pieces[j].alive = false;
         merged = true;
+      }
+    }
+  }
+}
+
+double segmentDistance(const cv::Point2d& p, const LineFit& f) {
+  const double t = std::clamp((p - f.centroid).dot(f.direction), f.t_min, f.t_max);
+  return cv::norm(p - f.at(t));
+}
+
+/// Drops the spurs of a marking: a shorter piece at another angle that lies inside the paint of a longer one
+/// (the centres of a stripe's end cap, cut obliquely, bend away from its centre line).
+void dropSpurs(std::vector<Piece>& pieces, const DetectorParams& p) {
+  for (std::size_t j = 0; j < pieces.size(); ++j) {
+    if (!pieces[j].alive) continue;
+    const LineFit& s = pieces[j].fit;
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      const LineFit& l = pieces[i].fit;
+      if (i == j || !pieces[i].alive || l.length() <= s.length()) continue;
+      if (std::abs(l.direction.dot(s.direction)) >= std::cos(p.merge_angle_rad)) continue;  // parallel: two lines
+      const double reach = 0.5 * pieces[i].width_px + 1.0;
+      if (segmentDistance(s.at(s.t_min), l) <= reach && segmentDistance(s.at(s.t_max), l) <= reach) {
+        pieces[j].alive = false;
+        break;
       }
     }
   }
@@ -212,6 +248,7 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
   const cv::Mat roi = grey.rowRange(top, bottom);
 
   std::vector<std::vector<cv::Point2d>> chains_rows, chains_cols;
+  std::vector<std::vector<float>> widths_rows, widths_cols;
   for (int pass = 0; pass < 2; ++pass) {
     // pass 0: 1 x K element (markings along the columns); pass 1: K x 1 (stop lines, along the rows).
     const cv::Size k = pass == 0 ? cv::Size(p.max_marking_width_px, 1) : cv::Size(1, p.max_marking_width_px);
@@ -222,19 +259,22 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
     cv::max(threshold, cv::Scalar(p.min_contrast), threshold);
     cv::compare(tophat, threshold, mask, cv::CMP_GT);
     if (pass == 0) {
-      extractChains(tophat, mask, false, top, p, chains_rows);
+      extractChains(tophat, mask, false, top, p, chains_rows, widths_rows);
     } else {
       cv::Mat tophat_t, mask_t;
       cv::transpose(tophat, tophat_t);
       cv::transpose(mask, mask_t);
-      extractChains(tophat_t, mask_t, true, top, p, chains_cols);
+      extractChains(tophat_t, mask_t, true, top, p, chains_cols, widths_cols);
     }
   }
 
   const cv::Point2d pp(camera.P(0, 2), camera.P(1, 2));
   std::vector<Piece> pieces;
   for (int pass = 0; pass < 2; ++pass) {
-    for (auto& raw : pass == 0 ? chains_rows : chains_cols) {
+    auto& chains = pass == 0 ? chains_rows : chains_cols;
+    auto& widths = pass == 0 ? widths_rows : widths_cols;
+    for (std::size_t c = 0; c < chains.size(); ++c) {
+      const std::vector<cv::Point2d>& raw = chains[c];
       std::vector<cv::Point2d> rect = raw;
       if (camera.rectify) {
         cv::Mat P(camera.P), K(camera.K), R(camera.R);
@@ -251,6 +291,7 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
         if (steep != (pass == 0)) continue;
         piece.rect.assign(rect.begin() + b, rect.begin() + e);
         piece.raw.assign(raw.begin() + b, raw.begin() + e);
+        for (int k = b; k < e; ++k) piece.width_px += widths[c][k] / (e - b);
         pieces.push_back(std::move(piece));
       }
     }
@@ -258,6 +299,7 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
   std::sort(pieces.begin(), pieces.end(),
             [](const Piece& a, const Piece& b) { return a.fit.length() > b.fit.length(); });
   mergePieces(pieces, p);
+  dropSpurs(pieces, p);
 
   for (const auto& piece : pieces) {
     if (!piece.alive || piece.fit.n < p.min_points || piece.fit.length() < p.min_length_px) continue;

@@ -8,6 +8,7 @@
 #include "dkff_localization/core/measurements/camera_line.h"
 #include "dkff_localization/core/measurements/polyline_segment.h"
 #include "dkff_localization/ros/camera_common.h"
+#include "dkff_localization/ros/camera_rectification.h"
 #include "dkff_localization/ros/message_checks.h"
 
 namespace dkff_localization {
@@ -44,7 +45,13 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
   if (made.status != Conversion::Status::kOk) return made;
   const core::ProjectionMatrix pm = cam->projection(*ctx.state, ctx.idx);
 
-  for (const auto& line : msg.lines) {
+  for (ImageLine line : msg.lines) {
+    std::string why;
+    if (!p.rectified && (!ctx.raw_camera || !rectifyImageLine(*ctx.raw_camera, line, &why))) {
+      ++c.rejected_items;
+      c.problem = ctx.raw_camera ? why : "no raw camera model";
+      continue;
+    }
     // (rho, gamma) and (-rho, gamma + pi) are the same line: a detector whose line passes near the principal
     // point may report a slightly negative rho; take the equivalent form (the covariance is unchanged).
     const bool flip = line.rho < 0.0;

@@ -5,6 +5,7 @@
 
 #include "dkff_localization/core/measurements/camera_point.h"
 #include "dkff_localization/ros/camera_common.h"
+#include "dkff_localization/ros/camera_rectification.h"
 #include "dkff_localization/ros/message_checks.h"
 
 namespace dkff_localization {
@@ -22,11 +23,12 @@ Conversion convertCameraPoints(const ImagePointArray& msg, const InputContext& c
   const core::ProjectionMatrix pm = cam->projection(*ctx.state, ctx.idx);
 
   for (const auto& pt : msg.points) {
-    const core::Vector2 z(pt.u, pt.v);
-    const Eigen::Matrix2d R = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(pt.covariance.data());
-    if (!z.allFinite() || !isSymmetricPositiveDefinite(R)) {
+    core::Vector2 z(pt.u, pt.v);
+    Eigen::Matrix2d R = Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(pt.covariance.data());
+    if (!z.allFinite() || !isSymmetricPositiveDefinite(R) ||
+        (!p.rectified && (!ctx.raw_camera || !rectifyImagePoint(*ctx.raw_camera, z, R)))) {
       ++c.rejected_items;
-      c.problem = "image point with non-finite pixel or covariance not SPD";
+      c.problem = "image point with non-finite pixel or covariance not SPD, or not rectifiable";
       continue;
     }
     core::Measurement m;

@@ -8,6 +8,7 @@
 
 #include "dkff_localization/core/filter2d.h"
 #include "dkff_localization/core/filter3d.h"
+#include "dkff_localization/ros/camera_rectification.h"
 #include "dkff_localization/ros/message_checks.h"
 #include "dkff_localization/ros/road_surface.h"
 #include "dkff_localization/ros/state_output.h"
@@ -113,6 +114,7 @@ InputContext LocalizerCore::context(const InputSlot& slot) const {
   ctx.map = map_cache_.get();
   ctx.geodetic = &geodetic_;
   ctx.intrinsics = slot.intrinsics;
+  ctx.raw_camera = slot.raw_camera;
   return ctx;
 }
 
@@ -337,13 +339,15 @@ void LocalizerCore::addCameraInfo(std::size_t input, const sensor_msgs::CameraIn
   InputSlot& slot = inputs_.at(input);
   std::string problem;
   auto k = intrinsicsFromCameraInfo(msg, &problem);
-  if (!k) {
+  std::shared_ptr<const image_geometry::PinholeCameraModel> raw;  // rectified: false: rectifies the detections
+  if (!k || (!slot.params.rectified && !(raw = rawCameraModel(msg, &problem)))) {
     ++slot.stats.invalid;
     slot.stats.last_problem = "camera_info: " + problem;
     warn(slot, "CameraInfo rejected: " + problem, last_now_s_);
     return;
   }
   slot.intrinsics = k;
+  slot.raw_camera = raw;
 }
 
 void LocalizerCore::setMap(const HdMap& msg, const core::Vector3& region_center_m) {

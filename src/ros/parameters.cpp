@@ -162,6 +162,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
     case InputType::kCameraLines:
       p.camera_info_topic = r.requireString("camera_info_topic");
       p.min_depth_m = r.getPositive("min_depth", p.min_depth_m);
+      p.rectified = r.getBool("rectified", p.rectified);
       [[fallthrough]];
     case InputType::kPoints3d:
       p.max_range_m = r.getPositive("max_range", p.max_range_m);

@@ -13,6 +13,7 @@
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/NavSatFix.h>
+#include <image_geometry/pinhole_camera_model.h>
 #include <tf2/buffer_core.h>
 
 #include <memory>
@@ -42,6 +43,8 @@ struct InputContext {
   const GeodeticConverter* geodetic = nullptr;
   /// Camera inputs: rectified intrinsics from the CameraInfo topic; empty until it arrives.
   std::optional<core::PinholeIntrinsics> intrinsics;
+  /// Camera inputs with `rectified: false`: the model that rectifies their detections; null until CameraInfo.
+  std::shared_ptr<const image_geometry::PinholeCameraModel> raw_camera;
 };
 
 struct Conversion {

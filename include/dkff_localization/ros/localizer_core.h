@@ -101,6 +101,7 @@ class LocalizerCore {
     InputParams params;
     int filter_id = -1;
     std::optional<core::PinholeIntrinsics> intrinsics;
+    std::shared_ptr<const image_geometry::PinholeCameraModel> raw_camera;  ///< rectified: false
     std::deque<Pending> pending;  ///< waiting for a transform
     InputStats stats;
     int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none

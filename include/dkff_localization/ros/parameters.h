@@ -56,6 +56,9 @@ struct InputParams {
   /// update converges to a wrong pose with a tight covariance. 0 = no wait (for a start at a known pose).
   double max_yaw_stddev_rad = 0.0;
   double min_depth_m = 0.5;               ///< [m] camera: points closer in front of the camera are not used
+  /// camera: the detections are in the rectified image; false: in the raw image, rectified with the
+  /// CameraInfo's K, D, R, P before fusion (camera_rectification.h)
+  bool rectified = true;
   int max_candidates = 30;                ///< association candidates per detection (nearest first)
   // every input (issue 8, docs/LATENCY.md)
   double time_offset_s = 0.0;             ///< [s] fixed offset: measurement time = stamp + time_offset
