@@ -40,3 +40,5 @@ if(CATKIN_ENABLE_TESTING)
     endif()
   endforeach()
 endif()
+catkin_install_python(PROGRAMS nodes/camera_renderer scripts/benchmark_detector
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

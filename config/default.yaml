@@ -112,6 +112,8 @@ map:
 #   points3d: max_range [m, 60.0: landmarks this close to the sensor are association candidates when
 #             map_id = 0], max_candidates [30]
 #   camera_points, camera_lines: camera_info_topic (required), min_depth [m, 0.5], max_range [m, 60.0],
+#             rectified [true: detections in the rectified image; false: in the raw image, rectified with the
+#             CameraInfo's K, D, R, P (plumb_bob or rational_polynomial) before fusion, covariances propagated],
 #             max_candidates [30]; camera_lines also polyline_types [list, []: all types] and
 #             max_yaw_stddev [rad, 0 = never wait: lines wait while the heading stddev is larger, since a few
 #             degrees match a detection to the wrong segment of a curved polyline and the update converges to

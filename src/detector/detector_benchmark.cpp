@@ -77,6 +77,7 @@ int main(int argc, char** argv) {
       if (!ps["roi_top_fraction"].empty()) params.roi_top_fraction = ps["roi_top_fraction"];
       if (!ps["max_marking_width"].empty()) params.max_marking_width_px = ps["max_marking_width"];
       if (!ps["min_contrast"].empty()) params.min_contrast = ps["min_contrast"];
+      if (!ps["max_marking_height"].empty()) params.max_marking_height_px = ps["max_marking_height"];
       if (!ps["min_length"].empty()) params.min_length_px = ps["min_length"];
       if (!ps["min_relative_contrast"].empty()) params.min_relative_contrast = ps["min_relative_contrast"];
     }

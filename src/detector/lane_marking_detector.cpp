@@ -50,6 +50,7 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
     int chain = -1, overlaps = 0;
   };
   std::vector<Run> runs;
+  const int max_run = transposed ? p.max_marking_height_px : p.max_marking_width_px;
   for (int r = 0; r < mask.rows; ++r) {
     const uint8_t* m = mask.ptr<uint8_t>(r);
     const uint8_t* t = tophat.ptr<uint8_t>(r);
@@ -69,7 +70,7 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
       const int len = c - start;
       // A run cut by the image (ROI) border has a biased centre: the marking's end cap, not its middle.
       const bool cut = start == 0 || c == mask.cols;
-      if (len >= p.min_run_px && len <= p.max_marking_width_px && w > 0.0 && !cut) runs.push_back({start, c, wc / w});
+      if (len >= p.min_run_px && len <= max_run && w > 0.0 && !cut) runs.push_back({start, c, wc / w});
     }
     // A chain continues with a run only when they overlap one to one; splits and joins start new chains.
     std::vector<int> chain_overlaps(active.size(), 0);
@@ -207,7 +208,9 @@ void DetectorParams::validate() const {
           "must be in [0, 255)");
   require(std::isfinite(min_relative_contrast) && min_relative_contrast >= 0.0, "min_relative_contrast",
           "must be >= 0");
-  require(min_run_px >= 1 && min_run_px <= max_marking_width_px, "min_run_px", "must be in [1, max_marking_width_px]");
+  require(max_marking_height_px >= 3 && max_marking_height_px <= 1001, "max_marking_height_px", "must be in [3, 1001]");
+  require(min_run_px >= 1 && min_run_px <= std::min(max_marking_width_px, max_marking_height_px), "min_run_px",
+          "must be in [1, min(max_marking_width_px, max_marking_height_px)]");
   require(max_gap_rows >= 0, "max_gap_rows", "must be >= 0");
   require(std::isfinite(split_tolerance_px) && split_tolerance_px > 0.0, "split_tolerance_px", "must be > 0");
   require(std::isfinite(min_length_px) && min_length_px > 0.0, "min_length_px", "must be > 0");
@@ -251,7 +254,7 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
   std::vector<std::vector<float>> widths_rows, widths_cols;
   for (int pass = 0; pass < 2; ++pass) {
     // pass 0: 1 x K element (markings along the columns); pass 1: K x 1 (stop lines, along the rows).
-    const cv::Size k = pass == 0 ? cv::Size(p.max_marking_width_px, 1) : cv::Size(1, p.max_marking_width_px);
+    const cv::Size k = pass == 0 ? cv::Size(p.max_marking_width_px, 1) : cv::Size(1, p.max_marking_height_px);
     cv::Mat opened, tophat, threshold, mask;
     cv::morphologyEx(roi, opened, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, k));
     cv::subtract(roi, opened, tophat);

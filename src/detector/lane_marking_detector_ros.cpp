@@ -36,10 +36,14 @@ DetectorNodeParams loadDetectorParams(const XmlRpc::XmlRpcValue& tree, std::vect
   if (d.roi_bottom_fraction <= d.roi_top_fraction) r.fail("roi_bottom_fraction", "must be > roi_top_fraction");
   d.max_marking_width_px = r.getInt("max_marking_width", d.max_marking_width_px);
   if (d.max_marking_width_px < 3 || d.max_marking_width_px > 1001) r.fail("max_marking_width", "must be in [3, 1001] px");
+  d.max_marking_height_px = r.getInt("max_marking_height", d.max_marking_height_px);
+  if (d.max_marking_height_px < 3 || d.max_marking_height_px > 1001) r.fail("max_marking_height", "must be in [3, 1001] px");
   d.min_contrast = r.getInRange("min_contrast", d.min_contrast, 0.0, 254.0);
   d.min_relative_contrast = r.getNonNegative("min_relative_contrast", d.min_relative_contrast);
   d.min_run_px = r.getInt("min_run", d.min_run_px);
-  if (d.min_run_px < 1 || d.min_run_px > d.max_marking_width_px) r.fail("min_run", "must be in [1, max_marking_width] px");
+  if (d.min_run_px < 1 || d.min_run_px > std::min(d.max_marking_width_px, d.max_marking_height_px)) {
+    r.fail("min_run", "must be in [1, min(max_marking_width, max_marking_height)] px");
+  }
   d.max_gap_rows = r.getInt("max_gap_rows", d.max_gap_rows);
   if (d.max_gap_rows < 0) r.fail("max_gap_rows", "must be >= 0");
   d.split_tolerance_px = r.getPositive("split_tolerance", d.split_tolerance_px);

@@ -35,6 +35,7 @@ struct DetectorParams {
   double roi_top_fraction = 0.48;     ///< rows above this fraction of the height (sky, horizon, > ~40 m) are ignored
   double roi_bottom_fraction = 1.0;   ///< rows below it (the vehicle's hood) are ignored
   int max_marking_width_px = 61;      ///< [px] top-hat element length: paint runs wider than this are lost
+  int max_marking_height_px = 31;     ///< [px] the same along the columns (stop lines; short: shadow edges)
   double min_contrast = 18.0;         ///< [grey levels] absolute top-hat threshold
   double min_relative_contrast = 0.7;  ///< top-hat / opened background threshold (paint is ~2x asphalt)
   int min_run_px = 2;                 ///< [px] shorter paint runs are noise

@@ -91,7 +91,8 @@ def run_stack(a, out_dir, log_path):
     port = free_port()
     env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, ROS_HOME=os.path.join(out_dir, "ros_home"))
     env["PATH"] = "/usr/bin:" + env.get("PATH", "")
-    cmd = ["roslaunch", "--port", str(port), "dkff_localization", "demo.launch"] + launch_arguments(a, out_dir)
+    launch = "from_images.launch" if a.from_images else "demo.launch"
+    cmd = ["roslaunch", "--port", str(port), "dkff_localization", launch] + launch_arguments(a, out_dir)
     print("demo: %s (roscore on port %d, log %s)" % (" ".join(cmd), port, log_path), flush=True)
     with open(log_path, "w") as log:
         proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
@@ -134,7 +135,14 @@ def main(argv=None):
     p.add_argument("--skip", type=float, default=5.0,
                    help="[s] initial convergence left out of the statistics (the plots show it)")
     p.add_argument("--launch-arg", action="append", default=[], help="extra name:=value for demo.launch")
+    p.add_argument("--from-images", action="store_true",
+                   help="the camera path from pixels: rendered images -> lane-marking detector -> localizer "
+                        "(launch/from_images.launch; GPS, odometry, IMU, detected lines; 640x360, 0.5x real time)")
     a = p.parse_args(argv)
+    if a.from_images:
+        if a.rate_factor == 2.0:
+            a.rate_factor = 0.5
+        a.launch_arg = ["width:=640", "height:=360"] + list(a.launch_arg)
     if a.timeout is None:
         a.timeout = 60.0 + 3.0 * a.duration / max(a.rate_factor, 0.1)
     out_dir = os.path.abspath(a.out or default_output_dir())

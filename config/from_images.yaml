@@ -1,0 +1,35 @@
+# The camera path from pixels (launch/from_images.launch, docs/DETECTOR.md): GPS, wheel odometry, IMU and the
+# lane lines that the lane-marking detector finds in the rendered camera images (map_id 0: associated here).
+# Loaded over config/default.yaml; every key is documented there.
+model: 3d
+vehicle_profile: auto
+initialization:
+  mode: gps
+map:
+  source: topic
+out_of_order_window: 1.0    # [s] images reach the detector a few hundred ms after their exposure
+inputs:
+  - name: gps
+    type: gps
+    topic: gps/fix
+    position_variance: 1.0
+  - name: wheel_odometry
+    type: odometry
+    topic: wheel/odom
+    use_speed: true
+    use_yaw_rate: true
+    use_lateral_velocity: true
+  - name: imu
+    type: imu
+    topic: imu/data
+    use_yaw_rate: true
+    use_pitch_rate: true
+    use_longitudinal_accel: true
+  - name: detected_lane_lines
+    type: camera_lines
+    topic: camera/detected_lines
+    camera_info_topic: camera/render/camera_info
+    rectified: true           # the detector publishes rectified lines (it rectifies raw images itself)
+    max_range: 40.0
+    polyline_types: [line_thin, line_thick, stop_line]
+    max_yaw_stddev: 0.02
