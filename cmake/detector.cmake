@@ -42,3 +42,5 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 catkin_install_python(PROGRAMS nodes/camera_renderer scripts/benchmark_detector
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# The localizer's rectification of raw detections (src/ros/camera_rectification.cpp) calls OpenCV directly.
+target_link_libraries(${PROJECT_NAME}_ros ${OpenCV_LIBRARIES})

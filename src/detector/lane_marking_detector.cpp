@@ -221,6 +221,8 @@ void DetectorParams::validate() const {
   require(std::isfinite(merge_gap_px) && merge_gap_px >= 0.0, "merge_gap_px", "must be >= 0");
   require(std::isfinite(min_pixel_stddev_px) && min_pixel_stddev_px > 0.0, "min_pixel_stddev_px", "must be > 0");
   require(std::isfinite(residual_scale) && residual_scale > 0.0, "residual_scale", "must be > 0");
+  require(std::isfinite(min_endpoint_stddev_px) && min_endpoint_stddev_px >= 0.0, "min_endpoint_stddev_px",
+          "must be >= 0");
   require(max_lines >= 1, "max_lines", "must be >= 1");
 }
 
@@ -255,10 +257,14 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
   for (int pass = 0; pass < 2; ++pass) {
     // pass 0: 1 x K element (markings along the columns); pass 1: K x 1 (stop lines, along the rows).
     const cv::Size k = pass == 0 ? cv::Size(p.max_marking_width_px, 1) : cv::Size(1, p.max_marking_height_px);
-    cv::Mat opened, tophat, threshold, mask;
-    cv::morphologyEx(roi, opened, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_RECT, k));
+    cv::Mat eroded, opened, tophat, threshold, mask;
+    const cv::Mat element = cv::getStructuringElement(cv::MORPH_RECT, k);
+    cv::erode(roi, eroded, element);
+    cv::dilate(eroded, opened, element);  // the opening
     cv::subtract(roi, opened, tophat);
-    opened.convertTo(threshold, CV_8U, p.min_relative_contrast);
+    // Relative to the darkest background around (the erosion), not to the opening: next to a shadow edge the
+    // opening takes the sunlit side's level, and paint in the shade would fall below the threshold.
+    eroded.convertTo(threshold, CV_8U, p.min_relative_contrast);
     cv::max(threshold, cv::Scalar(p.min_contrast), threshold);
     cv::compare(tophat, threshold, mask, cv::CMP_GT);
     if (pass == 0) {
@@ -312,7 +318,7 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
     hesseFromPoints(a, b, pp, line.rho_px, line.gamma_rad);
     line.residual_stddev_px = std::sqrt(f.residual_var);
     const double sigma = std::max(line.residual_stddev_px, p.min_pixel_stddev_px) * p.residual_scale;
-    line.covariance = hesseCovariance(f, f.t_min, f.t_max, sigma, pp);
+    line.covariance = hesseCovariance(f, f.t_min, f.t_max, sigma, pp, p.min_endpoint_stddev_px);
     line.endpoints_px = cv::Vec4d(a.x, a.y, b.x, b.y);
     // Input-image endpoints: the raw centres at the extremes along the fitted line.
     std::size_t i0 = 0, i1 = 0;

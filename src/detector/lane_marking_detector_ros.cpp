@@ -55,6 +55,7 @@ DetectorNodeParams loadDetectorParams(const XmlRpc::XmlRpcValue& tree, std::vect
   d.merge_gap_px = r.getNonNegative("merge_gap", d.merge_gap_px);
   d.min_pixel_stddev_px = r.getPositive("min_pixel_stddev", d.min_pixel_stddev_px);
   d.residual_scale = r.getPositive("residual_scale", d.residual_scale);
+  d.min_endpoint_stddev_px = r.getNonNegative("min_endpoint_stddev", d.min_endpoint_stddev_px);
   d.max_lines = r.getInt("max_lines", d.max_lines);
   if (d.max_lines < 1) r.fail("max_lines", "must be >= 1");
   try {
@@ -140,6 +141,11 @@ void LaneMarkingDetectorRos::onCameraInfo(const sensor_msgs::CameraInfoConstPtr&
 }
 
 void LaneMarkingDetectorRos::onImage(const sensor_msgs::ImageConstPtr& msg) {
+  process(msg);
+  updater_.update();  // outside the lock: it calls diagnose()
+}
+
+void LaneMarkingDetectorRos::process(const sensor_msgs::ImageConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!camera_) {
     ROS_WARN_THROTTLE(5.0, "lane_marking_detector: no usable CameraInfo yet on %s", info_sub_.getTopic().c_str());
@@ -192,7 +198,6 @@ void LaneMarkingDetectorRos::onImage(const sensor_msgs::ImageConstPtr& msg) {
                              LaneMarkingDetector::drawDetections(grey->image, lines, top, bottom));
     debug_pub_.publish(debug.toImageMsg());
   }
-  updater_.update();
 }
 
 void LaneMarkingDetectorRos::diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat) {

@@ -109,14 +109,15 @@ void hesseFromPoints(const cv::Point2d& a, const cv::Point2d& b, const cv::Point
 }
 
 cv::Matx22d hesseCovariance(const LineFit& fit, double t0, double t1, double sigma_px,
-                            const cv::Point2d& principal_point) {
+                            const cv::Point2d& principal_point, double floor_px) {
   const double s2 = sigma_px * sigma_px;
   const double S = std::max(fit.sum_t2, 1e-9);
   const double inv_n = 1.0 / std::max(fit.n, 1);
   // Covariance of the lateral offsets of the fitted line at t0 and t1 (offset and slope errors of the fit are
   // independent about the centroid: var(offset) = sigma^2 / n, var(slope) = sigma^2 / S).
-  const cv::Matx22d C_d(s2 * (inv_n + t0 * t0 / S), s2 * (inv_n + t0 * t1 / S),
-                        s2 * (inv_n + t0 * t1 / S), s2 * (inv_n + t1 * t1 / S));
+  const double f2 = floor_px * floor_px;
+  const cv::Matx22d C_d(s2 * (inv_n + t0 * t0 / S) + f2, s2 * (inv_n + t0 * t1 / S),
+                        s2 * (inv_n + t0 * t1 / S), s2 * (inv_n + t1 * t1 / S) + f2);
   const cv::Point2d normal(-fit.direction.y, fit.direction.x);
   const cv::Point2d p0 = fit.at(t0), p1 = fit.at(t1);
   double rho_ref, gamma_ref;

@@ -1,5 +1,7 @@
 #include "dkff_localization/ros/camera_rectification.h"
 
+#include <opencv2/calib3d.hpp>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -10,8 +12,14 @@ namespace dkff_localization {
 
 namespace {
 
+/// The rectified pixel of a raw one. OpenCV's iterative undistortion run to convergence: image_geometry's
+/// rectifyPoint stops after 5 iterations, which leaves ~0.05 px in the corners of a strongly distorted lens.
 cv::Point2d rectify(const image_geometry::PinholeCameraModel& m, const cv::Point2d& raw) {
-  return m.rectifyPoint(raw);
+  const std::vector<cv::Point2d> in{raw};
+  std::vector<cv::Point2d> out;
+  cv::undistortPoints(in, out, m.fullIntrinsicMatrix(), m.distortionCoeffs(), m.rotationMatrix(),
+                      m.projectionMatrix(), cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
+  return out[0];
 }
 
 /// Hesse form of the line through a and b about pp, with the normal's sign following `ref` when given.

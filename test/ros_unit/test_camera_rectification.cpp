@@ -61,7 +61,9 @@ TEST(CameraRectification, PointsMoveToTheirRectifiedPixelWithTheCovariance) {
     // compresses the raw image, so a 1 px raw error is more than 1 px rectified.
     EXPECT_GT(R.determinant(), 0.0);
     EXPECT_NEAR(R(0, 1), R(1, 0), 1e-12);
-    if (rect.x == 100) EXPECT_GT(R.trace(), 2.2);
+    if (rect.x == 100) {
+      EXPECT_GT(R.trace(), 2.2);
+    }
   }
   core::Vector2 bad(std::nan(""), 3.0);
   Eigen::Matrix2d R = Eigen::Matrix2d::Identity();

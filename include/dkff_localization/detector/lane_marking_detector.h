@@ -48,6 +48,9 @@ struct DetectorParams {
   double merge_gap_px = 30.0;         ///< [px] and the gap between them is at most this long
   double min_pixel_stddev_px = 0.5;   ///< [px] floor of the residual stddev (quantization, paint edges)
   double residual_scale = 1.0;        ///< inflates the residual stddev (systematic errors of the centres)
+  /// [px] independent lateral stddev added at each endpoint: residuals along a line are correlated and a
+  /// straight piece may deviate from the marking by up to split_tolerance_px, which n points do not average out
+  double min_endpoint_stddev_px = 1.0;
   int max_lines = 64;                 ///< strongest (longest) segments kept
 
   /// Throws std::invalid_argument naming the field when a value makes no sense.

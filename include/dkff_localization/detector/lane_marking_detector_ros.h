@@ -40,6 +40,7 @@ class LaneMarkingDetectorRos {
 
  private:
   void onImage(const sensor_msgs::ImageConstPtr& msg);
+  void process(const sensor_msgs::ImageConstPtr& msg);
   void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& msg);
   void reject(const std::string& problem);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& stat);

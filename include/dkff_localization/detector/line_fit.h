@@ -45,8 +45,10 @@ void hesseFromPoints(const cv::Point2d& a, const cv::Point2d& b, const cv::Point
 /// Covariance of (rho, gamma) of the fitted segment [at(t0), at(t1)]: the lateral offsets d0, d1 of the two
 /// endpoints have covariance sigma^2 [[1/n + t0^2/S, 1/n + t0 t1/S], [., 1/n + t1^2/S]] (S = sum_t2), and
 /// (rho, gamma) follow from them by the Jacobian of hesseFromPoints (central differences).
+/// `floor_px` adds an independent lateral stddev to each endpoint: what the residuals cannot show (a straight
+/// fit to a slightly curved marking, up to the split tolerance; residuals that are correlated along the line).
 cv::Matx22d hesseCovariance(const LineFit& fit, double t0, double t1, double sigma_px,
-                            const cv::Point2d& principal_point);
+                            const cv::Point2d& principal_point, double floor_px = 0.0);
 
 }  // namespace detector
 }  // namespace dkff_localization

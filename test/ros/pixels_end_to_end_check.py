@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""rostest (test/ros/pixels_end_to_end.test): rendered images -> lane-marking detector -> localizer. Waits for
+the drive to end, then asserts for the localizer on detected lines: lateral RMSE <= 0.15 m and a mean
+position NEES per degree of freedom <= 3 after the lead-in, and that the detector published lines which the
+localizer's camera filter used. Prints the same figures for the localizer on the simulator's ideal lines."""
+import sys
+import time
+import unittest
+
+import numpy as np
+import rospy
+import rostest
+
+from dkff_localization.evaluation.metrics import evaluate_trajectories
+from dkff_localization.msg import ImageLineArray, LocalFilterStatusArray
+
+from full_stack_check import Recorder, rmse
+
+PKG = "dkff_localization"
+LEAD_IN_S = 8.0
+LATERAL_MAX_M = 0.15
+NEES_PER_DOF_MAX = 3.0
+START_TIME_S = 1000.0
+
+
+class PixelsEndToEndTest(unittest.TestCase):
+    def test_detected_lines_localize(self):
+        duration_s = float(rospy.get_param("~duration_s", 25.0))
+        truth = Recorder("ground_truth/odom")
+        recs = {"detected": Recorder("odometry/filtered"), "perfect": Recorder("perfect/odometry/filtered")}
+        lines = [0, 0]   # messages, lines
+        used = {}
+
+        def on_lines(msg):
+            lines[0] += 1
+            lines[1] += len(msg.lines)
+
+        def on_status(msg):
+            for f in msg.filters:
+                if f.type == "camera_lines":
+                    used[f.name] = max(used.get(f.name, 0), f.used)
+        rospy.Subscriber("camera/detected_lines", ImageLineArray, on_lines, queue_size=20)
+        rospy.Subscriber("dkff_localization/local_filters", LocalFilterStatusArray, on_status, queue_size=20)
+        end_s = START_TIME_S + duration_s - 0.5
+        wall_end = time.monotonic() + 170.0
+        while not rospy.is_shutdown() and time.monotonic() < wall_end:
+            last = truth.last_stamp()
+            if last is not None and last >= end_s:
+                break
+            time.sleep(0.2)
+        self.assertIsNotNone(truth.last_stamp(), "no ground_truth/odom: the simulator did not run")
+        self.assertGreaterEqual(truth.last_stamp(), end_s, "the drive did not finish within 170 s wall time")
+        time.sleep(1.0)
+        print(f"pixels_end_to_end: {lines[0]} detection messages, {lines[1]} lines; camera filter updates {used}")
+        self.assertGreater(lines[0], 10, "the detector published (almost) nothing")
+        self.assertGreater(sum(used.values()), 0, "the localizer never fused a detected line")
+        figures = {}
+        for name, rec in recs.items():
+            est = rec.trajectory()
+            self.assertIsNotNone(est, f"{name}: no estimate")
+            e = evaluate_trajectories(est, truth.trajectory()).since(LEAD_IN_S)
+            self.assertGreater(len(e.stamps_s), 50, f"{name}: too few estimates after the lead-in")
+            nees = float(np.nanmean(e.position_nees)) / e.position_nees_dof
+            figures[name] = (rmse(e.lateral_m), rmse(e.longitudinal_m), nees)
+            print(f"pixels_end_to_end {name} lines: lateral RMSE {figures[name][0]:.3f} m, longitudinal RMSE "
+                  f"{figures[name][1]:.3f} m, position NEES / dof {nees:.2f}")
+        self.assertLess(figures["detected"][0], LATERAL_MAX_M)
+        self.assertLess(figures["detected"][2], NEES_PER_DOF_MAX)
+
+
+if __name__ == "__main__":
+    rospy.init_node("pixels_end_to_end_check")
+    rostest.rosrun(PKG, "pixels_end_to_end", PixelsEndToEndTest, sys.argv)
