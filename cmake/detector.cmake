@@ -2,11 +2,11 @@
 # plain gtests on cv::Mat), the nodelet dkff_localization/LaneMarkingDetectorNodelet and its standalone node.
 # Included by CMakeLists.txt after include_directories(include ${catkin_INCLUDE_DIRS}).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
+include_directories(SYSTEM ${OpenCV_INCLUDE_DIRS})
 
 add_library(${PROJECT_NAME}_detector_core
   ${CMAKE_CURRENT_LIST_DIR}/../src/detector/lane_marking_detector.cpp
   ${CMAKE_CURRENT_LIST_DIR}/../src/detector/line_fit.cpp)
-target_include_directories(${PROJECT_NAME}_detector_core SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(${PROJECT_NAME}_detector_core ${OpenCV_LIBRARIES})
 set_target_properties(${PROJECT_NAME}_detector_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest (test/ros/pixels_end_to_end.test): rendered images -> lane-marking detector -> localizer. Waits for
+"""rostest (test/pixels/pixels_end_to_end.test): rendered images -> lane-marking detector -> localizer. Waits for
 the drive to end, then asserts for the localizer on detected lines: lateral RMSE <= 0.15 m and a mean
 position NEES per degree of freedom <= 3 after the lead-in, and that the detector published lines which the
 localizer's camera filter used. Prints the same figures for the localizer on the simulator's ideal lines."""

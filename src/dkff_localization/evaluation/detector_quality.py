@@ -18,6 +18,8 @@ import subprocess
 import cv2
 import numpy as np
 
+from dkff_localization.sim.camera import clip_segment_to_box
+
 TOL_PX, ANGLE_TOL_RAD = 3.0, np.radians(3.0)
 
 
@@ -33,20 +35,7 @@ def _clip_depth(p0, p1, z0, z1, max_z):
 
 
 def _clip_box(p0, p1, w, h):
-    d = p1 - p0
-    t0, t1 = 0.0, 1.0
-    for k, hi in ((0, w - 1.0), (1, h - 1.0)):
-        for num, den in ((p0[k], -d[k]), (hi - p0[k], d[k])):
-            if den == 0.0:
-                if num < 0.0:
-                    return None
-                continue
-            t = num / den
-            if den < 0.0:
-                t0 = max(t0, t)
-            else:
-                t1 = min(t1, t)
-    return None if t0 > t1 else (p0 + t0 * d, p0 + t1 * d)
+    return clip_segment_to_box(p0, p1, [0.0, 0.0], [w - 1.0, h - 1.0])
 
 
 def _point_segment_distance(pts, a, b):
