@@ -19,6 +19,8 @@ find_package(catkin REQUIRED COMPONENTS
 find_package(Eigen3 REQUIRED)
 
 catkin_python_setup()
+# A folder of Python dependencies (the lanelet2 wheel) that the devel and install env hooks put on PYTHONPATH.
+set(DKFF_PYDEPS_DIR "" CACHE PATH "folder put on PYTHONPATH by the env hook (empty: none)")
 catkin_add_env_hooks(50.${PROJECT_NAME}_pydeps SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)
 
 add_message_files(FILES

@@ -9,9 +9,10 @@ COLCON_WS := $(BUILD)/colcon_ws
 RESULTS := $(BUILD)/test_results
 JOBS ?= 2
 SOURCE_WS := source $(WS)/devel/setup.bash
-CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 -j$(JOBS)
+CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+  -DDKFF_PYDEPS_DIR=$(BUILD)/pydeps -j$(JOBS)
 
-.PHONY: all setup build test test-core test-ros test-python lint colcon-check benchmark demo evaluate fuzz clean
+.PHONY: all setup link-ws build test test-core test-ros test-python lint colcon-check benchmark demo evaluate fuzz clean
 
 all: build
 
@@ -21,13 +22,23 @@ $(BUILD)/setup.stamp: tools/setup.sh tools/debian-packages.txt tools/lanelet2-ve
 	bash tools/setup.sh
 	@touch $@
 
-# The workspaces link back to the repository: markers keep rospack, catkin and colcon out of .build itself.
-$(WS)/src/dkff_localization:
-	@mkdir -p $(WS)/src
+# A workspace's src/dkff_localization is a directory of links to the repository's top-level entries (all but
+# .build, .git and stray in-source build folders), never a link to the repository itself: a link back to a tree
+# that contains the workspace makes `find -L` (rosrun) loop and see every executable several times. Refreshed on
+# every build (new entries linked, links to removed ones dropped). The markers keep the crawlers out of .build.
+define link_package
+	@if [ -L $(1) ]; then rm $(1); fi
+	@mkdir -p $(1)
 	@touch $(BUILD)/rospack_nosubdirs $(BUILD)/CATKIN_IGNORE $(BUILD)/COLCON_IGNORE
-	ln -sfn $(ROOT) $@
+	@find $(1) -maxdepth 1 -type l ! -exec test -e {} \; -delete
+	@for e in $$(ls -A $(ROOT) | grep -vxE '\.build|\.git|build|devel|install|log'); do \
+	  ln -sfn $(ROOT)/$$e $(1)/$$e; done
+endef
 
-build: setup $(WS)/src/dkff_localization
+link-ws:
+	$(call link_package,$(WS)/src/dkff_localization)
+
+build: setup link-ws
 	$(CATKIN_MAKE)
 
 # Every test: linters, gtest + rostest (catkin run_tests), Python tests, and the colcon build of the package.
@@ -41,16 +52,16 @@ test: build lint
 	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
 
-lint: setup $(WS)/src/dkff_localization
+lint: setup link-ws
 	catkin_lint --strict -W1 $(WS)/src/dkff_localization
 	@if [ -n "$$(git -C $(ROOT) ls-files '*.py' 2>/dev/null)" ]; then \
 	  /usr/bin/python3 -m pyflakes $$(git -C $(ROOT) ls-files '*.py' 'scripts/*' 'nodes/*' | sort -u) ; fi
 
 # The package must also build with colcon (python3-colcon-ros) in a user's workspace.
 colcon-check: setup
-	@mkdir -p $(COLCON_WS)/src && ln -sfn $(ROOT) $(COLCON_WS)/src/dkff_localization
+	$(call link_package,$(COLCON_WS)/src/dkff_localization)
 	cd $(COLCON_WS) && colcon build --event-handlers console_direct- --cmake-args -DCMAKE_BUILD_TYPE=Release \
-	  -DCATKIN_ENABLE_TESTING=OFF -DPYTHON_EXECUTABLE=/usr/bin/python3
+	  -DCATKIN_ENABLE_TESTING=OFF -DPYTHON_EXECUTABLE=/usr/bin/python3 -DDKFF_PYDEPS_DIR=$(BUILD)/pydeps
 
 # Every core benchmark once, then the fusion epochs as the figures in docs/PERFORMANCE.md are read: 15
 # repetitions of 0.1 s, the minimum / median / maximum of thread CPU time (the machine's load makes single runs

@@ -1,17 +1,14 @@
 # The ROS layer: the Localizer library (src/ros), the nodelet plugin and the standalone node.
 # Included by CMakeLists.txt after include_directories(include ${catkin_INCLUDE_DIRS}).
-# GeographicLib (Debian: libgeographiclib-dev). Its FindGeographicLib.cmake is not on CMake's module path.
-find_path(GeographicLib_INCLUDE_DIRS GeographicLib/Config.h)
-find_library(GeographicLib_LIBRARIES NAMES GeographicLib)
-if(NOT GeographicLib_INCLUDE_DIRS OR NOT GeographicLib_LIBRARIES)
-  message(FATAL_ERROR "GeographicLib not found: install libgeographiclib-dev (tools/setup.sh)")
-endif()
+# GeographicLib (Debian: libgeographiclib-dev) through cmake/FindGeographicLib.cmake (both library names).
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_LIST_DIR})
+find_package(GeographicLib REQUIRED)
 
 file(GLOB DKFF_ROS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/../src/ros/*.cpp)
 list(FILTER DKFF_ROS_SOURCES EXCLUDE REGEX "/(node|localization_nodelet)\\.cpp$")
 
 add_library(${PROJECT_NAME}_ros ${DKFF_ROS_SOURCES})
-target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES} ${GeographicLib_LIBRARIES})
+target_link_libraries(${PROJECT_NAME}_ros ${PROJECT_NAME}_core ${catkin_LIBRARIES} GeographicLib::GeographicLib)
 add_dependencies(${PROJECT_NAME}_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 set_target_properties(${PROJECT_NAME}_ros PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -1,6 +1,8 @@
 <launch>
   <!-- The DKFF localizer (docs/NODE.md). On a bag:   roslaunch dkff_localization localization.launch use_sim_time:=true
-       then `rosbag play` the bag with its clock option. Live: the same without use_sim_time. -->
+       then `rosbag play` the bag with its clock option. Live: the same without use_sim_time. Safe to include in
+       a vehicle's launch: /use_sim_time is set only when use_sim_time is given, nothing is required unless
+       required:=true, and ns:=NAME puts the nodes and their relative topics into a namespace. -->
   <arg name="config" default="$(find dkff_localization)/config/gps_odom_imu.yaml"
        doc="sensor-set YAML loaded over config/default.yaml (inputs, model, profile)"/>
   <arg name="use_nodelet" default="false" doc="true: load the nodelet into a manager; false: standalone node"/>
@@ -13,14 +15,20 @@
   <arg name="map_origin_latitude" default="" doc="map_server: [deg] origin (required for .osm)"/>
   <arg name="map_origin_longitude" default="" doc="map_server: [deg] origin"/>
   <arg name="rviz" default="false" doc="start rviz with rviz/localization.rviz"/>
-  <arg name="use_sim_time" default="false" doc="use /clock (rosbag play --clock, the simulator)"/>
+  <arg name="use_sim_time" default=""
+       doc="true: use /clock (rosbag play --clock, the simulator); empty (default): /use_sim_time left as it is"/>
   <arg name="node_name" default="dkff_localization"/>
+  <arg name="ns" default="" doc="namespace of every node here, topics included (empty: the including one)"/>
+  <arg name="required" default="false" doc="true: an exit of the localizer (or its manager) ends the launch"/>
+  <arg name="respawn" default="false" doc="true: restart the localizer (or its manager) when it exits"/>
+  <arg name="respawn_delay" default="1.0" doc="[s] wait before a respawn"/>
 
-  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <param if="$(eval arg('use_sim_time') != '')" name="/use_sim_time" value="$(arg use_sim_time)"/>
 
+  <group ns="$(arg ns)">
   <group unless="$(arg use_nodelet)">
     <node pkg="dkff_localization" type="dkff_localization_node" name="$(arg node_name)" output="screen"
-          required="true">
+          required="$(arg required)" respawn="$(arg respawn)" respawn_delay="$(arg respawn_delay)">
       <rosparam command="load" file="$(find dkff_localization)/config/default.yaml"/>
       <rosparam command="load" file="$(arg config)"/>
     </node>
@@ -28,9 +36,10 @@
 
   <group if="$(arg use_nodelet)">
     <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager"
-          output="screen" required="true"/>
+          output="screen" required="$(arg required)" respawn="$(arg respawn)" respawn_delay="$(arg respawn_delay)"/>
     <node pkg="nodelet" type="nodelet" name="$(arg node_name)"
-          args="load dkff_localization/LocalizationNodelet $(arg manager)" output="screen" required="true">
+          args="load dkff_localization/LocalizationNodelet $(arg manager)" output="screen"
+          required="$(arg required)" respawn="$(arg respawn)" respawn_delay="$(arg respawn_delay)">
       <rosparam command="load" file="$(find dkff_localization)/config/default.yaml"/>
       <rosparam command="load" file="$(arg config)"/>
     </node>
@@ -45,4 +54,5 @@
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
         args="-d $(find dkff_localization)/rviz/localization.rviz"/>
+  </group>
 </launch>

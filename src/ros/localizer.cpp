@@ -62,9 +62,14 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
       params, tf_buffer_, [this](LocalizerCore::LogLevel level, const std::string& text) { logFromCore(level, text); });
 
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>(names::kOdometryOutput, 10);
+  pose_pub_ = nh_.advertise<geometry_msgs::PoseWithCovarianceStamped>(names::kPoseOutput, 10);
   status_pub_ = pnh_.advertise<LocalFilterStatusArray>(names::kLocalFilters, 10);
   subscribeInputs();
-  initial_pose_sub_ = nh_.subscribe(names::kInitialPose, 1, &Localizer::onInitialPose, this);
+  using PoseCallback = boost::function<void(const geometry_msgs::PoseWithCovarianceStampedConstPtr&)>;
+  initial_pose_sub_ = nh_.subscribe(names::kInitialPose, 1,
+                                    PoseCallback([this](const auto& m) { onPoseTopic(m, names::kInitialPose); }));
+  set_pose_sub_ = nh_.subscribe(names::kSetPose, 1,
+                                PoseCallback([this](const auto& m) { onPoseTopic(m, names::kSetPose); }));
   set_pose_srv_ = pnh_.advertiseService(names::kSetPose, &Localizer::onSetPose, this);
   reset_srv_ = pnh_.advertiseService(names::kReset, &Localizer::onReset, this);
   save_offsets_srv_ = pnh_.advertiseService(names::kSaveTimeOffsets, &Localizer::onSaveTimeOffsets, this);
@@ -215,6 +220,12 @@ void Localizer::publish(const ros::Time& now) {
   if (odom.header.stamp == last_output_stamp_) return;
   last_output_stamp_ = odom.header.stamp;
   odom_pub_.publish(odom);
+  if (pose_pub_.getNumSubscribers() > 0) {
+    geometry_msgs::PoseWithCovarianceStamped pose;
+    pose.header = odom.header;
+    pose.pose = odom.pose;
+    pose_pub_.publish(pose);
+  }
   if (!p.publish_tf) return;
 
   const core::Isometry3 map_T_base = poseToIsometry(odom.pose.pose);
@@ -287,10 +298,10 @@ void Localizer::onMapRegionTimer(const ros::TimerEvent&) {
   core_->setMap(srv.response.map, center);
 }
 
-void Localizer::onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg) {
+void Localizer::onPoseTopic(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg, const char* source) {
   std::lock_guard<std::mutex> lock(mutex_);
   std::string problem;
-  if (!core_->setPose(*msg, &problem)) ROS_WARN("dkff_localization: initialpose ignored: %s", problem.c_str());
+  if (!core_->setPose(*msg, &problem)) ROS_WARN("dkff_localization: %s ignored: %s", source, problem.c_str());
 }
 
 bool Localizer::onSetPose(SetPose::Request& req, SetPose::Response& res) {

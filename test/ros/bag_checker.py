@@ -16,7 +16,7 @@ import tempfile
 import time
 import unittest
 
-import rospkg
+from dkff_localization import paths
 import rospy
 import rostest
 from nav_msgs.msg import Odometry
@@ -38,7 +38,7 @@ class BagChecker(unittest.TestCase):
             bag = os.path.join(tmp.name, "synthetic.bag")
             expected = synthetic_bag.write(bag)
         else:
-            package = os.path.realpath(rospkg.RosPack().get_path("dkff_localization"))
+            package = paths.source_root()  # the repository, also through a folder of links
             bag = os.path.normpath(os.path.join(package, bag))
             if not os.path.exists(bag):
                 message = ("SKIPPED: %s is absent (the real data lives in ../shared next to the repository); "

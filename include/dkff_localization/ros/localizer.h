@@ -27,11 +27,12 @@ namespace dkff_localization {
 /// Topic and service names (relative, remappable; DESIGN.md section 5).
 namespace names {
 constexpr const char* kOdometryOutput = "odometry/filtered";
+constexpr const char* kPoseOutput = "pose";  ///< the pose of odometry/filtered (robot_localization's `pose`)
 constexpr const char* kLocalFilters = "local_filters";  ///< private (~)
 constexpr const char* kMap = "map";
 constexpr const char* kMapRegionService = "get_map_region";
 constexpr const char* kInitialPose = "initialpose";
-constexpr const char* kSetPose = "set_pose";  ///< private (~)
+constexpr const char* kSetPose = "set_pose";  ///< private (~) service; also a topic, as in robot_localization
 constexpr const char* kReset = "reset";       ///< private (~)
 constexpr const char* kSaveTimeOffsets = "save_time_offsets";  ///< private (~), docs/LATENCY.md
 }  // namespace names
@@ -48,7 +49,8 @@ class Localizer {
   void publish(const ros::Time& now);
   void onMap(const HdMapConstPtr& msg);
   void onMapRegionTimer(const ros::TimerEvent& e);
-  void onInitialPose(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg);
+  /// initialpose and the set_pose topic: the same path as the ~set_pose service; `source` names it in warnings.
+  void onPoseTopic(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg, const char* source);
   bool onSetPose(SetPose::Request& req, SetPose::Response& res);
   bool onReset(std_srvs::Empty::Request& req, std_srvs::Empty::Response& res);
   /// Writes the time offsets to time_offsets_file (if set) and returns them as YAML in the message.
@@ -64,8 +66,8 @@ class Localizer {
   std::unique_ptr<LocalizerCore> core_;
 
   std::vector<ros::Subscriber> subscribers_;
-  ros::Subscriber map_sub_, initial_pose_sub_;
-  ros::Publisher odom_pub_, status_pub_;
+  ros::Subscriber map_sub_, initial_pose_sub_, set_pose_sub_;
+  ros::Publisher odom_pub_, pose_pub_, status_pub_;
   ros::ServiceServer set_pose_srv_, reset_srv_, save_offsets_srv_;
   ros::Timer timer_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;

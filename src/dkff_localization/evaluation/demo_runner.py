@@ -69,12 +69,9 @@ def stop(proc, grace_s=25.0):
 
 
 def default_output_dir():
-    try:
-        import rospkg
-        root = rospkg.RosPack().get_path("dkff_localization")
-    except Exception:
-        root = os.getcwd()
-    return os.path.join(root, ".build", "demo_output")
+    """$ROS_HOME/dkff_demo (~/.ros/dkff_demo), as demo.launch's output_dir: writable from an install space too."""
+    home = os.environ.get("ROS_HOME") or os.path.join(os.path.expanduser("~"), ".ros")
+    return os.path.join(home, "dkff_demo")
 
 
 def launch_arguments(a, out_dir):
@@ -125,7 +122,7 @@ def tail(path, lines=25):
 
 def main(argv=None):
     p = argparse.ArgumentParser(description="Runs the simulated demo headless and evaluates it.")
-    p.add_argument("--out", default=None, help="output folder (default: <package>/.build/demo_output)")
+    p.add_argument("--out", default=None, help="output folder (default: $ROS_HOME/dkff_demo, ~/.ros/dkff_demo)")
     p.add_argument("--duration", type=float, default=60.0, help="[s] simulated drive")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--rate-factor", type=float, default=2.0, help="simulated seconds per wall second")

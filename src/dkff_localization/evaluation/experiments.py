@@ -18,6 +18,7 @@ from typing import Dict, List, Optional
 import numpy as np
 import yaml
 
+from dkff_localization import paths
 from dkff_localization.evaluation import metrics, recorder
 from dkff_localization.evaluation.pcrlb import rms_bound
 from dkff_localization.evaluation.pcrlb_sim import SimPcrlb
@@ -25,8 +26,8 @@ from dkff_localization.evaluation.sim_bag import FeatureSelection, write_bag
 from dkff_localization.evaluation.trajectory import Trajectory
 from dkff_localization.sim.params import deep_merge
 
-PACKAGE_DIR = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
-REAL_MAP = os.path.join(PACKAGE_DIR, "..", "shared", "data", "lanelet2", "mapping_example.osm")
+PACKAGE_DIR = paths.package_dir()
+REAL_MAP = os.path.join(paths.shared_data_dir(), "lanelet2", "mapping_example.osm")
 
 
 class ExperimentError(Exception):

@@ -16,6 +16,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Imu, NavSatFix
 
+from dkff_localization import paths
 from dkff_localization.msg import ImageLineArray, ImagePointArray, PointDetectionArray, RoadHeight, SteeringAngle
 
 from . import ros_io
@@ -39,12 +40,7 @@ TOPICS = {
 CAMERA_PARTS = {"camera/landmarks": "points", "camera/lane_lines": "lines"}
 
 
-def package_dir():
-    try:
-        import rospkg
-        return rospkg.RosPack().get_path("dkff_localization")
-    except Exception:  # not on ROS_PACKAGE_PATH: the source tree this module lives in
-        return os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..", ".."))
+package_dir = paths.package_dir
 
 
 def _read_yaml(path):
