@@ -58,13 +58,17 @@ catkin_install_python(PROGRAMS nodes/map_server scripts/benchmark_map_region scr
 catkin_install_python(PROGRAMS scripts/evaluate scripts/run_demo nodes/viz_helper
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS nodes/simulator scripts/make_demo_town DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/load_test scripts/soak_test scripts/rl_config_to_dkff
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY maps DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml LICENSE CHANGELOG.rst DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The install check's rostest (tools/check_install.sh): `rostest dkff_localization install_check.test` from an install.
+install(FILES test/install/install_check.test DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/install)
 
 if(CATKIN_ENABLE_TESTING)
   file(GLOB DKFF_CORE_TESTS CONFIGURE_DEPENDS test/core/test_*.cpp)

@@ -12,7 +12,7 @@ SOURCE_WS := source $(WS)/devel/setup.bash
 CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DDKFF_PYDEPS_DIR=$(BUILD)/pydeps -j$(JOBS)
 
-.PHONY: all setup link-ws build test test-core test-ros test-python lint colcon-check benchmark demo evaluate fuzz clean
+.PHONY: all setup link-ws build test test-core test-ros test-python lint colcon-check install-check benchmark demo evaluate fuzz clean
 
 all: build
 
@@ -49,6 +49,7 @@ test: build lint
 	$(SOURCE_WS) && cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
 	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
 	$(MAKE) --no-print-directory colcon-check
+	$(MAKE) --no-print-directory install-check
 	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
 
@@ -56,6 +57,12 @@ lint: setup link-ws
 	catkin_lint --strict -W1 $(WS)/src/dkff_localization
 	@if [ -n "$$(git -C $(ROOT) ls-files '*.py' 2>/dev/null)" ]; then \
 	  /usr/bin/python3 -m pyflakes $$(git -C $(ROOT) ls-files '*.py' 'scripts/*' 'nodes/*' | sort -u) ; fi
+
+# The install space without the source tree: catkin_make install into .build/ws/install, then
+# tools/check_install.sh runs it from a copy in /tmp (demo, evaluate, a rostest; README "Install space").
+install-check: build
+	$(CATKIN_MAKE) install
+	bash $(ROOT)/tools/check_install.sh $(WS)/install $(BUILD)/pydeps
 
 # The package must also build with colcon (python3-colcon-ros) in a user's workspace.
 colcon-check: setup

@@ -13,8 +13,6 @@
 
   <build_depend>message_generation</build_depend>
   <build_depend>eigen</build_depend>
-  <build_depend>geographiclib</build_depend>
-  <build_depend>yaml-cpp</build_depend>
   <build_export_depend>eigen</build_export_depend>
 
   <depend>roscpp</depend>
@@ -33,6 +31,8 @@
   <depend>tf2_ros</depend>
   <depend>tf2_geometry_msgs</depend>
   <depend>image_geometry</depend>
+  <depend>geographiclib</depend>
+  <depend>yaml-cpp</depend>
 
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>rospy</exec_depend>
@@ -44,6 +44,9 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <!-- The map server's Lanelet2 reader imports the `lanelet2` Python module: rosdep's lanelet2 (the ROS
+       package) provides it where ROS distributions are packaged; elsewhere the PyPI wheel (README). -->
+  <exec_depend>lanelet2</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
