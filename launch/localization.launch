@@ -25,34 +25,10 @@
 
   <param if="$(eval arg('use_sim_time') != '')" name="/use_sim_time" value="$(arg use_sim_time)"/>
 
-  <group ns="$(arg ns)">
-  <group unless="$(arg use_nodelet)">
-    <node pkg="dkff_localization" type="dkff_localization_node" name="$(arg node_name)" output="screen"
-          required="$(arg required)" respawn="$(arg respawn)" respawn_delay="$(arg respawn_delay)">
-      <rosparam command="load" file="$(find dkff_localization)/config/default.yaml"/>
-      <rosparam command="load" file="$(arg config)"/>
-    </node>
-  </group>
-
-  <group if="$(arg use_nodelet)">
-    <node if="$(arg start_manager)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager"
-          output="screen" required="$(arg required)" respawn="$(arg respawn)" respawn_delay="$(arg respawn_delay)"/>
-    <node pkg="nodelet" type="nodelet" name="$(arg node_name)"
-          args="load dkff_localization/LocalizationNodelet $(arg manager)" output="screen"
-          required="$(arg required)" respawn="$(arg respawn)" respawn_delay="$(arg respawn_delay)">
-      <rosparam command="load" file="$(find dkff_localization)/config/default.yaml"/>
-      <rosparam command="load" file="$(arg config)"/>
-    </node>
-  </group>
-
-  <include if="$(arg map_server)" file="$(find dkff_localization)/launch/map_server.launch">
-    <arg name="map_file" value="$(arg map_file)"/>
-    <arg name="projection" value="$(arg map_projection)"/>
-    <arg name="origin_latitude" value="$(arg map_origin_latitude)"/>
-    <arg name="origin_longitude" value="$(arg map_origin_longitude)"/>
-  </include>
-
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz"
-        args="-d $(find dkff_localization)/rviz/localization.rviz"/>
+  <!-- roslaunch refuses an empty ns attribute: the nodes are in localizer_nodes.launch, included either way. -->
+  <include if="$(eval arg('ns') == '')" file="$(find dkff_localization)/launch/localizer_nodes.launch"
+           pass_all_args="true"/>
+  <group if="$(eval arg('ns') != '')" ns="$(arg ns)">
+    <include file="$(find dkff_localization)/launch/localizer_nodes.launch" pass_all_args="true"/>
   </group>
 </launch>
