@@ -38,6 +38,8 @@ class Interface(unittest.TestCase):
         cls.tf_messages = []
         cls.lock = threading.Lock()
         rospy.Subscriber("odometry/filtered", Odometry, cls._on_odom, queue_size=100)
+        cls.poses = {}  # stamp -> pose output
+        rospy.Subscriber("pose", PoseWithCovarianceStamped, cls._on_pose, queue_size=100)
         rospy.Subscriber(NODE + "/local_filters", LocalFilterStatusArray, cls._on_status, queue_size=10)
         rospy.Subscriber("/tf", TFMessage, cls._on_tf, queue_size=100)
         cls.diagnostics = {}
@@ -47,6 +49,7 @@ class Interface(unittest.TestCase):
         cls.imu = rospy.Publisher("imu/data", Imu, queue_size=10)
         cls.lines = rospy.Publisher("camera/lane_lines", ImageLineArray, queue_size=10)
         cls.initialpose = rospy.Publisher("initialpose", PoseWithCovarianceStamped, queue_size=1, latch=True)
+        cls.set_pose_topic = rospy.Publisher("set_pose", PoseWithCovarianceStamped, queue_size=1)
         cls.camera_info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=1, latch=True)
         cls.map = rospy.Publisher("map", HdMap, queue_size=1, latch=True)
         cls.camera_info.publish(cls._camera_info())
@@ -59,7 +62,8 @@ class Interface(unittest.TestCase):
         cls.stop = False
         cls.tf_thread = threading.Thread(target=cls._publish_odom_tf, daemon=True)
         cls.tf_thread.start()
-        wait_for(lambda: all(p.get_num_connections() > 0 for p in (cls.gps, cls.odom, cls.imu, cls.lines)), 10.0)
+        wait_for(lambda: all(p.get_num_connections() > 0 for p in (cls.gps, cls.odom, cls.imu, cls.lines,
+                                                                   cls.set_pose_topic)), 10.0)
         time.sleep(0.5)
 
     @classmethod
@@ -71,6 +75,11 @@ class Interface(unittest.TestCase):
     def _on_odom(cls, msg):
         with cls.lock:
             cls.last = msg
+
+    @classmethod
+    def _on_pose(cls, msg):
+        with cls.lock:
+            cls.poses[msg.header.stamp] = msg
 
     @classmethod
     def _on_status(cls, msg):
@@ -278,6 +287,41 @@ class Interface(unittest.TestCase):
         self.assertAlmostEqual(est.pose.pose.position.x, -5.0, delta=0.05)
         self.assertAlmostEqual(est.pose.pose.position.y, 7.0, delta=0.05)
         self.assertAlmostEqual(yaw_of(est.pose.pose.orientation), -2.0, delta=0.02)
+
+    def test_set_pose_topic_and_pose_output(self):
+        p = PoseWithCovarianceStamped()
+        p.header.frame_id = "map"
+        p.header.stamp = rospy.Time.now()
+        p.pose.pose.position.x, p.pose.pose.position.y = 3.0, -4.0
+        p.pose.pose.orientation.z, p.pose.pose.orientation.w = math.sin(0.25), math.cos(0.25)  # yaw 0.5
+        p.pose.covariance[0] = p.pose.covariance[7] = 0.04
+        p.pose.covariance[35] = 0.001
+        self.set_pose_topic.publish(p)
+        est = self._estimate_after(p.header.stamp + rospy.Duration(0.1))
+        self.assertAlmostEqual(est.pose.pose.position.x, 3.0, delta=0.05)
+        self.assertAlmostEqual(est.pose.pose.position.y, -4.0, delta=0.05)
+        self.assertAlmostEqual(yaw_of(est.pose.pose.orientation), 0.5, delta=0.02)
+
+        # `pose` is odometry/filtered's pose: the same stamp, frame and covariance.
+        def matching():
+            with self.lock:
+                pose = self.poses.get(self.last.header.stamp)
+                return (pose, self.last) if pose is not None else None
+        pair = wait_for(matching, 3.0)
+        self.assertIsNotNone(pair, "no pose message with an odometry/filtered stamp")
+        pose, odom = pair
+        self.assertEqual(pose.header.frame_id, odom.header.frame_id)
+        self.assertEqual(pose.pose.pose, odom.pose.pose)
+        self.assertEqual(list(pose.pose.covariance), list(odom.pose.covariance))
+
+        # The topic goes through the same checks as the service: a pose in another frame is ignored.
+        p.header.frame_id = "odom"
+        p.header.stamp = rospy.Time.now()
+        p.pose.pose.position.x = 50.0
+        self.set_pose_topic.publish(p)
+        time.sleep(0.5)
+        est = self._estimate_after(rospy.Time.now())
+        self.assertLess(abs(est.pose.pose.position.x - 3.0), 1.0, "a set_pose in the odom frame was applied")
 
     def test_diagnostics_report_every_input(self):
         self.assertTrue(self._set_pose(0.0, 0.0, 0.0).success)
