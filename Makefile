@@ -64,11 +64,13 @@ install-check: build
 	$(CATKIN_MAKE) install
 	bash $(ROOT)/tools/check_install.sh $(WS)/install $(BUILD)/pydeps
 
-# The package must also build with colcon (python3-colcon-ros) in a user's workspace.
+# The package must also build with colcon (python3-colcon-ros) in a user's workspace; its install space then
+# answers --help for every executable from a copy in /tmp (tools/check_install.sh, help mode).
 colcon-check: setup
 	$(call link_package,$(COLCON_WS)/src/dkff_localization)
 	cd $(COLCON_WS) && colcon build --event-handlers console_direct- --cmake-args -DCMAKE_BUILD_TYPE=Release \
 	  -DCATKIN_ENABLE_TESTING=OFF -DPYTHON_EXECUTABLE=/usr/bin/python3 -DDKFF_PYDEPS_DIR=$(BUILD)/pydeps
+	bash $(ROOT)/tools/check_install.sh $(COLCON_WS)/install $(BUILD)/pydeps help
 
 # Every core benchmark once, then the fusion epochs as the figures in docs/PERFORMANCE.md are read: 15
 # repetitions of 0.1 s, the minimum / median / maximum of thread CPU time (the machine's load makes single runs

@@ -3,11 +3,13 @@
 # in a clean environment (no devel space, cwd outside the repository, lanelet2 from PYDEPS_DIR on PYTHONPATH as
 # a `pip install --user` would provide it), runs every installed executable's --help through rosrun, a short
 # headless demo (demo.launch), evaluate on its bag and the installed rostest test/install/install_check.test.
-# With `unshare` (root or user namespaces) the repository is also hidden under an empty tmpfs.
-#   tools/check_install.sh INSTALL_DIR PYDEPS_DIR
+# With `unshare` (root or user namespaces) the repository is also hidden under an empty tmpfs. INSTALL_DIR may
+# also be a colcon install/ (the package in install/dkff_localization); MODE `help` runs the --help part only.
+#   tools/check_install.sh INSTALL_DIR PYDEPS_DIR [full|help]
 set -euo pipefail
 install_dir="$(cd "$1" && pwd)"
 pydeps="$(cd "$2" && pwd)"
+mode="${3:-full}"
 repo="$(cd "$(dirname "$0")/.." && pwd)"
 
 if [ "${DKFF_INSTALL_CHECK_INNER:-}" != "1" ]; then
@@ -18,7 +20,7 @@ if [ "${DKFF_INSTALL_CHECK_INNER:-}" != "1" ]; then
   cp "$0" "$tmp/check_install.sh"
   mkdir -p "$tmp/home"
   inner=(env -i HOME="$tmp/home" PATH=/usr/bin:/bin:/usr/sbin:/sbin LANG=C.UTF-8 DKFF_INSTALL_CHECK_INNER=1
-         DKFF_REPO="$repo" bash "$tmp/check_install.sh" "$tmp/install" "$tmp/pydeps")
+         DKFF_REPO="$repo" bash "$tmp/check_install.sh" "$tmp/install" "$tmp/pydeps" "$mode")
   if unshare -m --propagation private true 2>/dev/null; then
     echo "check_install: the repository $repo is hidden (tmpfs)"
     unshare -m --propagation private bash -c 'mount -t tmpfs -o size=1m none "$1" && shift && exec "$@"' \
@@ -43,11 +45,13 @@ for var in ROS_PACKAGE_PATH CMAKE_PREFIX_PATH PYTHONPATH LD_LIBRARY_PATH PATH; d
       echo "check_install: $var refers to the repository: ${!var}"; exit 1 ;;
   esac
 done
+prefix="$install_dir"
+[ -d "$install_dir/dkff_localization/share" ] && prefix="$install_dir/dkff_localization"  # colcon (isolated)
 pkg="$(rospack find dkff_localization)"
-[ "$pkg" = "$install_dir/share/dkff_localization" ] || { echo "check_install: rospack finds $pkg"; exit 1; }
+[ "$pkg" = "$prefix/share/dkff_localization" ] || { echo "check_install: rospack finds $pkg"; exit 1; }
 echo "check_install: package at $pkg"
 
-for exe in "$install_dir"/lib/dkff_localization/*; do
+for exe in "$prefix"/lib/dkff_localization/*; do
   [ -f "$exe" ] && [ -x "$exe" ] || continue
   name="$(basename "$exe")"
   out="$(ROS_MASTER_URI=http://127.0.0.1:9 timeout 60 rosrun dkff_localization "$name" --help </dev/null 2>&1)" || {
@@ -57,6 +61,9 @@ for exe in "$install_dir"/lib/dkff_localization/*; do
   esac
 done
 echo "check_install: every installed executable answers --help through rosrun"
+/usr/bin/python3 -c "import lanelet2, dkff_localization.hd_map.lanelet2_loader" || {
+  echo "check_install: lanelet2 or the package's Python modules do not import"; exit 1; }
+[ "$mode" = "help" ] && { echo "check_install: OK (help)"; exit 0; }
 
 timeout 300 rosrun dkff_localization run_demo --duration 20 --out "$PWD/demo" </dev/null
 test -s demo/demo.bag
