@@ -60,13 +60,19 @@ catkin_install_python(PROGRAMS scripts/evaluate scripts/run_demo nodes/viz_helpe
 catkin_install_python(PROGRAMS nodes/simulator scripts/make_demo_town DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS scripts/load_test scripts/soak_test scripts/rl_config_to_dkff
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY maps DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(FILES nodelet_plugins.xml LICENSE CHANGELOG.rst DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# From the repository itself: the source dir may be a folder of links to it (Makefile), and CMake installs a
+# link as a link (cmake/install_real_files.cmake).
+get_filename_component(DKFF_REPO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/package.xml REALPATH)
+get_filename_component(DKFF_REPO_DIR ${DKFF_REPO_DIR} DIRECTORY)
+foreach(d config launch maps rviz)
+  install(DIRECTORY ${DKFF_REPO_DIR}/${d} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+endforeach()
+install(FILES ${DKFF_REPO_DIR}/nodelet_plugins.xml ${DKFF_REPO_DIR}/LICENSE ${DKFF_REPO_DIR}/CHANGELOG.rst
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The install check's rostest (tools/check_install.sh): `rostest dkff_localization install_check.test` from an install.
 install(FILES test/install/install_check.test DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/install)
 
@@ -79,3 +85,5 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   include(cmake/tests.cmake OPTIONAL)
 endif()
+
+include(cmake/install_real_files.cmake)  # last: the install space holds files, not links into the source

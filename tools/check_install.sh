@@ -35,8 +35,10 @@ fi
 # --- inside the clean environment -----------------------------------------------------------------------------
 cd "$(dirname "$install_dir")"
 export PYTHONPATH="$pydeps" ROS_HOME="$PWD/ros_home"
+set +u  # the ROS environment hooks read unset variables
 # shellcheck disable=SC1091
 source "$install_dir/setup.bash"
+set -u
 for var in ROS_PACKAGE_PATH CMAKE_PREFIX_PATH PYTHONPATH LD_LIBRARY_PATH PATH; do
   value="${!var:-}"
   value="${value//$DKFF_REPO\/.build\/pydeps/}"  # the hook's DKFF_PYDEPS_DIR (empty under the tmpfs)
