@@ -18,7 +18,7 @@ constexpr const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {  // before ros::init, which would wait for a master
+  for (int i = 1; i < argc; ++i) {  // before ros::init and the NodeHandle, which waits for a master
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
       std::cout << kUsage;
       return 0;

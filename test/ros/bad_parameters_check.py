@@ -29,7 +29,7 @@ CASES = [
 
 
 def executable(package, name):
-    """Path of a package's executable in the workspace (rosrun's `find` warns about the .build symlinks)."""
+    """Path of a package's executable in the workspace's libexec dir (where rosrun finds it)."""
     found = find_in_workspaces(["libexec"], project=package, path=name, first_match_only=True)
     if not found:
         raise RuntimeError("%s/%s not found in the workspaces" % (package, name))
