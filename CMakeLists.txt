@@ -17,6 +17,9 @@ find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs diagnostic_updater geometry_msgs image_geometry message_generation nav_msgs nodelet
   pluginlib rosbag roscpp sensor_msgs std_msgs std_srvs tf2 tf2_geometry_msgs tf2_ros visualization_msgs)
 find_package(Eigen3 REQUIRED)
+# First install step (the last is at the end): clears what the last one copied (cmake/install_real_files.cmake).
+install(CODE "set(DKFF_LINKS_STEP before)\nset(DKFF_SOURCE_DIR \"${CMAKE_CURRENT_SOURCE_DIR}\")\nset(DKFF_SHARE_DESTINATION share/${PROJECT_NAME})")
+install(SCRIPT cmake/install_real_files.cmake)
 
 catkin_python_setup()
 # A folder of Python dependencies (the lanelet2 wheel) that the devel and install env hooks put on PYTHONPATH.
@@ -64,15 +67,8 @@ install(TARGETS ${PROJECT_NAME}_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-# From the repository itself: the source dir may be a folder of links to it (Makefile), and CMake installs a
-# link as a link (cmake/install_real_files.cmake).
-get_filename_component(DKFF_REPO_DIR ${CMAKE_CURRENT_SOURCE_DIR}/package.xml REALPATH)
-get_filename_component(DKFF_REPO_DIR ${DKFF_REPO_DIR} DIRECTORY)
-foreach(d config launch maps rviz)
-  install(DIRECTORY ${DKFF_REPO_DIR}/${d} DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-endforeach()
-install(FILES ${DKFF_REPO_DIR}/nodelet_plugins.xml ${DKFF_REPO_DIR}/LICENSE ${DKFF_REPO_DIR}/CHANGELOG.rst
-  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch maps rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES CHANGELOG.rst LICENSE nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The install check's rostest (tools/check_install.sh): `rostest dkff_localization install_check.test` from an install.
 install(FILES test/install/install_check.test DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/install)
 
@@ -86,4 +82,6 @@ if(CATKIN_ENABLE_TESTING)
   include(cmake/tests.cmake OPTIONAL)
 endif()
 
-include(cmake/install_real_files.cmake)  # last: the install space holds files, not links into the source
+# Last install step: links into the source become copies (cmake/install_real_files.cmake).
+install(CODE "set(DKFF_LINKS_STEP after)")
+install(SCRIPT cmake/install_real_files.cmake)
