@@ -37,7 +37,11 @@ cd "$(dirname "$install_dir")"
 export PYTHONPATH="$pydeps" ROS_HOME="$PWD/ros_home"
 set +u  # the ROS environment hooks read unset variables
 # shellcheck disable=SC1091
-source "$install_dir/setup.bash"
+if [ -f "$install_dir/setup.bash" ]; then
+  source "$install_dir/setup.bash"
+else  # colcon without colcon-bash: the POSIX setup.sh, told where it now is
+  COLCON_CURRENT_PREFIX="$install_dir" . "$install_dir/setup.sh"
+fi
 set -u
 for var in ROS_PACKAGE_PATH CMAKE_PREFIX_PATH PYTHONPATH LD_LIBRARY_PATH PATH; do
   value="${!var:-}"
