@@ -18,8 +18,13 @@ find_package(catkin REQUIRED COMPONENTS
   pluginlib rosbag roscpp rosgraph_msgs sensor_msgs std_msgs std_srvs tf2 tf2_geometry_msgs tf2_msgs tf2_ros
   visualization_msgs)
 find_package(Eigen3 REQUIRED)
+# First install step (the last is at the end): clears what the last one copied (cmake/install_real_files.cmake).
+install(CODE "set(DKFF_LINKS_STEP before)\nset(DKFF_SOURCE_DIR \"${CMAKE_CURRENT_SOURCE_DIR}\")\nset(DKFF_SHARE_DESTINATION share/${PROJECT_NAME})")
+install(SCRIPT cmake/install_real_files.cmake)
 
 catkin_python_setup()
+# A folder of Python dependencies (the lanelet2 wheel) that the devel and install env hooks put on PYTHONPATH.
+set(DKFF_PYDEPS_DIR "" CACHE PATH "folder put on PYTHONPATH by the env hook (empty: none)")
 catkin_add_env_hooks(50.${PROJECT_NAME}_pydeps SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)
 
 add_message_files(FILES
@@ -58,13 +63,16 @@ catkin_install_python(PROGRAMS nodes/map_server scripts/benchmark_map_region scr
 catkin_install_python(PROGRAMS scripts/evaluate scripts/run_demo nodes/viz_helper
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS nodes/simulator scripts/make_demo_town DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY maps DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+catkin_install_python(PROGRAMS scripts/load_test scripts/soak_test scripts/rl_config_to_dkff
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY config launch rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch maps rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES CHANGELOG.rst LICENSE nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The install check's rostest (tools/check_install.sh): `rostest dkff_localization install_check.test` from an install.
+install(FILES test/install/install_check.test DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/test/install)
 
 if(CATKIN_ENABLE_TESTING)
   file(GLOB DKFF_CORE_TESTS CONFIGURE_DEPENDS test/core/test_*.cpp)
@@ -75,3 +83,7 @@ if(CATKIN_ENABLE_TESTING)
   endforeach()
   include(cmake/tests.cmake OPTIONAL)
 endif()
+
+# Last install step: links into the source become copies (cmake/install_real_files.cmake).
+install(CODE "set(DKFF_LINKS_STEP after)")
+install(SCRIPT cmake/install_real_files.cmake)
