@@ -25,6 +25,10 @@ time_offsets_file: ""       # where ~save_time_offsets and shutdown (and dkff_re
                             # current time offsets as `time_offset_seeds`; load that file over this configuration
                             # to seed the next run. "" = not written on shutdown. [default ""]
 # time_offset_seeds: {gps: -0.12}   # [s] per input name: replaces that input's time_offset (written by the above)
+master_watchdog: true       # standalone node: exit with code 2 when the ROS master is unreachable for
+                            # master_watchdog_timeout or restarted (a new run_id), so that `respawn` starts it
+                            # again on the new master (roscpp does not re-register). [default true]
+master_watchdog_timeout: 3.0  # [s] in (0, 60]: how long the master may be unreachable. [default 3.0]
 centralized: false          # true: every input in ONE local filter, which makes the DKFF exactly a centralized EKF
                             # (the first input's gate/fault options apply to all); for comparisons. [default false]
 

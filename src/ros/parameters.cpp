@@ -205,6 +205,8 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   p.diagnostics_window_s = r.getPositive("diagnostics_window", p.diagnostics_window_s);
   p.unmodelled_variance = r.getPositive("unmodelled_variance", p.unmodelled_variance);
   p.centralized = r.getBool("centralized", p.centralized);
+  p.master_watchdog = r.getBool("master_watchdog", p.master_watchdog);
+  p.master_watchdog_timeout_s = r.getInRange("master_watchdog_timeout", p.master_watchdog_timeout_s, 1e-3, 60.0);
   p.dkff.out_of_order_window_s = r.getNonNegative("out_of_order_window", p.dkff.out_of_order_window_s);
   if (p.transform_timeout_s > p.dkff.out_of_order_window_s) {
     r.fail("transform_timeout", "must not exceed out_of_order_window (a delayed message would be too old)");

@@ -41,6 +41,8 @@ class Localizer {
   /// Loads the parameters from pnh's namespace; throws ParameterError (naming the key) when they are bad.
   Localizer(ros::NodeHandle nh, ros::NodeHandle pnh);
   ~Localizer();
+  /// The validated parameters (the node reads master_watchdog* from them).
+  const LocalizerParams& params() const { return core_->params(); }
 
  private:
   void subscribeInputs();

@@ -122,6 +122,10 @@ struct LocalizerParams {
   /// ~save_time_offsets and shutdown write the time offsets here as `time_offset_seeds` ("" = not on
   /// shutdown; the service then only returns them). docs/LATENCY.md.
   std::string time_offsets_file;
+  /// Standalone node only (master_watchdog.h): exit with code 2 when the ROS master is lost for
+  /// master_watchdog_timeout_s or comes back as a new master (roscpp never re-registers by itself).
+  bool master_watchdog = true;
+  double master_watchdog_timeout_s = 3.0;  ///< [s] in (0, 60]
   core::DkffConfig dkff;                  ///< out_of_order_window_s
   core::MotionParams motion;              ///< profile (from vehicle_profile), wheelbase, process noise
   InitializationParams initialization;
