@@ -1,6 +1,7 @@
 #include "dkff_localization/ros/master_watchdog.h"
 
 #include <ros/master.h>
+#include <ros/this_node.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
 namespace dkff_localization {
