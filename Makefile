@@ -11,7 +11,7 @@ JOBS ?= 2
 SOURCE_WS := source $(WS)/devel/setup.bash
 CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 -j$(JOBS)
 
-.PHONY: all setup build test test-core test-ros test-python lint colcon-check benchmark demo evaluate fuzz clean
+.PHONY: all setup build test test-quick test-core test-ros test-python lint colcon-check benchmark demo evaluate fuzz clean
 
 all: build
 
@@ -39,6 +39,18 @@ test: build lint
 	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
 	$(MAKE) --no-print-directory colcon-check
 	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60
+	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
+
+# For iterating: the same linters, gtests, rostests and Python tests without the long robustness_soak, the colcon
+# build and the fuzzer (CI runs `make test`).
+QUICK_ROSTESTS := $(patsubst test/ros/%,run_tests_dkff_localization_rostest_test_ros_%,\
+  $(filter-out test/ros/robustness_soak.test,$(sort $(wildcard test/ros/*.test))))
+test-quick: build lint
+	@rm -rf $(RESULTS) && mkdir -p $(RESULTS) && rm -rf $(WS)/build/test_results
+	$(CATKIN_MAKE) tests
+	$(SOURCE_WS) && $(CATKIN_MAKE) -j1 run_tests_dkff_localization_gtest $(QUICK_ROSTESTS)
+	$(SOURCE_WS) && cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
+	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
 
 lint: setup $(WS)/src/dkff_localization

@@ -29,7 +29,7 @@ set(DKFF_MSG_INCLUDE_DIR "" CACHE PATH "generated message headers (catkin devel/
 if(DKFF_MSG_INCLUDE_DIR)
   # The converters and LocalizerCore take messages and a tf2::BufferCore: no NodeHandle, no ROS master.
   file(GLOB DKFF_ROS_SOURCES CONFIGURE_DEPENDS ${DKFF_ROOT}/src/ros/*.cpp)
-  list(FILTER DKFF_ROS_SOURCES EXCLUDE REGEX "/(node|localization_nodelet|localizer|diagnostics)\\.cpp$")
+  list(FILTER DKFF_ROS_SOURCES EXCLUDE REGEX "/(node|localization_nodelet|localizer|diagnostics|master_watchdog)\\.cpp$")
   find_package(OpenCV REQUIRED COMPONENTS core)
   find_library(GEOGRAPHICLIB NAMES GeographicLib REQUIRED)
   foreach(lib tf2 rostime xmlrpcpp cpp_common image_geometry console_bridge)

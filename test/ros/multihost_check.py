@@ -110,7 +110,7 @@ class Drive:
         self.localizer_start = time.time()
         if self.start_map:
             net.start_map_server(self.host("map"))
-        assert wait_for(self.localizer_ready, 90.0, 0.5), "the localizer did not come up:\n" + net.logs()
+        assert wait_for(self.localizer_ready, 90.0, 0.1), "the localizer did not come up:\n" + net.logs()
         self.start_sensors()
 
     def start_infrastructure(self):
@@ -129,8 +129,7 @@ class Drive:
         return time.time() - self.localizer_start
 
     def localizer_ready(self):
-        code, out = self.net.on(self.net.master, "rosservice", "list")
-        return code == 0 and "/dkff_localization/reset" in out
+        return self.net.master_call("lookupService", "/dkff_localization/reset") is not None
 
     def stamp(self):
         line = self.history.latest()
@@ -308,7 +307,7 @@ class MultiHost(unittest.TestCase):
             d.start_infrastructure()
             d.localizer = net.start_localizer()
             net.start_map_server()
-            self.assertTrue(wait_for(d.localizer_ready, 90.0, 0.5), net.logs())
+            self.assertTrue(wait_for(d.localizer_ready, 90.0, 0.1), net.logs())
             d.start_sensors(relay)
             lossy, _ = d.finish()
             self.check_clean(d, "delay and loss")
@@ -335,7 +334,7 @@ class MultiHost(unittest.TestCase):
             d.history = History()
             d.start_infrastructure()
             net.start_map_server()
-            self.assertTrue(wait_for(d.localizer_ready, 60.0, 0.5), "not respawned:\n" + net.logs())
+            self.assertTrue(wait_for(d.localizer_ready, 60.0, 0.1), "not respawned:\n" + net.logs())
             d.duration_s = 25.0
             d.start_sensors()
             converged = wait_for(lambda: d.stamp() > DRIVE_START_S + 8.0 and (d.history.last_error() or

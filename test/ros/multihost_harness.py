@@ -11,7 +11,9 @@ link (`ip link set ... down`) leaves the other two working. Processes run with `
 its own ROS_IP and ROS_HOME; their output goes to log files in the run's directory (printed on failure).
 Namespaces are named dkffmh_<pid>_<host>: a run cleans up the namespaces of runs whose process is gone.
 """
+import concurrent.futures
 import copy
+import ctypes
 import json
 import os
 import re
@@ -21,6 +23,7 @@ import subprocess
 import tempfile
 import threading
 import time
+import xmlrpc.client
 
 import rospkg
 import yaml
@@ -58,6 +61,14 @@ def why_unsupported():
         return "network namespaces unavailable: %s" % out.strip()
     run(["ip", "netns", "del", name], check=False)
     return None
+
+
+def enter_namespace(ns):
+    """Moves the calling thread (only it: setns is per thread) into network namespace ns."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    with open("/run/netns/" + ns) as f:
+        if libc.setns(f.fileno(), 0x40000000) != 0:  # CLONE_NEWNET
+            raise OSError(ctypes.get_errno(), "setns " + ns)
 
 
 def kill_namespace(ns):
@@ -171,6 +182,7 @@ class Network:
         self.dir = tempfile.mkdtemp(prefix="dkff_multihost_")
         self.processes = []
         self.netem = None
+        self.master_thread = None   # a thread inside the master's namespace, for XML-RPC calls to the master
 
     # --- names -----------------------------------------------------------------------------------------------
     def ns(self, host):
@@ -215,6 +227,8 @@ class Network:
         return self
 
     def __exit__(self, *exc):
+        if self.master_thread:
+            self.master_thread.shutdown(wait=False)
         for p in self.processes:
             p.send(signal.SIGINT)
         for p in reversed(self.processes):
@@ -277,18 +291,31 @@ class Network:
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=60)
         return p.returncode, p.stdout
 
+    def master_call(self, method, *args):
+        """An XML-RPC call to the master from inside its namespace (no process to start); the value, or None
+        when the master does not answer or reports an error."""
+        if self.master_thread is None:
+            self.master_thread = concurrent.futures.ThreadPoolExecutor(
+                1, initializer=enter_namespace, initargs=(self.ns(self.master),))
+
+        def call():
+            proxy = xmlrpc.client.ServerProxy("http://%s:%d" % (self.ip(self.master), MASTER_PORT))
+            try:
+                code, _, value = getattr(proxy, method)("/multihost_test", *args)
+            except (OSError, xmlrpc.client.Error):
+                return None
+            return value if code == 1 else None
+        return self.master_thread.submit(call).result(30.0)
+
     def start_master(self, timeout_s=60.0):
-        """roscore on the master host; returns once the master answers."""
+        """roscore on the master host; returns once the master answers (roscore has set /run_id)."""
         p = self.start(self.master, "roscore", ["roscore", "-p", str(MASTER_PORT)])
         self.master_process = p
         deadline = time.time() + timeout_s
-        while time.time() < deadline:
-            code, _ = self.on(self.master, "rosparam", "get", "/run_id")
-            if code == 0:
+        while time.time() < deadline and p.alive():
+            if self.master_call("getParam", "/run_id"):
                 return p
-            if not p.alive():
-                break
-            time.sleep(0.5)
+            time.sleep(0.1)
         raise RuntimeError("roscore did not come up:\n" + p.output())
 
     def load_localizer_params(self, config="full_sensor_suite.yaml", node="/dkff_localization", **overrides):
@@ -296,12 +323,9 @@ class Network:
         the bring-up of a vehicle does; also /use_sim_time."""
         params = merged_params(os.path.join(PKG, "config", "default.yaml"), os.path.join(PKG, "config", config),
                                **overrides)
-        path = os.path.join(self.dir, "localizer_params.yaml")
-        with open(path, "w") as f:
-            yaml.safe_dump({"use_sim_time": True, node.strip("/"): params}, f)
-        code, out = self.on(self.master, "rosparam", "load", path, "/")
-        if code != 0:
-            raise RuntimeError("rosparam load: " + out)
+        for key, value in (("/use_sim_time", True), (node, params)):
+            if self.master_call("setParam", key, value) is None:
+                raise RuntimeError("could not set %s on the master" % key)
 
     def pid_of(self, host, name):
         """The pid of the process of `host` whose command line contains `name` (None if there is none)."""
