@@ -12,7 +12,9 @@ if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
 endif()
 # Debug-level checks on purpose: Eigen's assertions (sizes, indices) stay on, UBSan findings abort.
 set(CMAKE_BUILD_TYPE RelWithDebInfo)
-set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g")
+# Line tables only: sanitizer and crash stack traces keep file:line, and the build is about 30 % faster than
+# with full debug info (one translation unit, src/core/dkff.cpp: 148 s against 212 s on the loaded machine).
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -gline-tables-only")
 set(DKFF_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 add_compile_options(-Wall -Wextra -Werror -fsanitize=fuzzer-no-link ${DKFF_SANITIZERS})
 add_link_options(${DKFF_SANITIZERS})

@@ -39,7 +39,7 @@ def clock_relay(source):
 def lossy_relay(delay_s, jitter_s, loss):
     rng = random.Random(7)
     heap, cond = [], threading.Condition()
-    counts = {"in": 0, "dropped": 0}
+    counts = {"in": 0, "dropped": 0, "held_over_0_4_s": 0, "max_hold_s": 0.0}
     pubs = {t: rospy.Publisher(t, cls, queue_size=200) for t, (cls, _) in TOPICS.items()}
 
     def on_message(msg, topic):
@@ -48,8 +48,9 @@ def lossy_relay(delay_s, jitter_s, loss):
             if rng.random() < loss:
                 counts["dropped"] += 1
                 return
-            due = time.time() + max(0.0, delay_s + rng.uniform(-jitter_s, jitter_s))
-            heapq.heappush(heap, (due, counts["in"], topic, msg))
+            now = time.time()
+            due = now + max(0.0, delay_s + rng.uniform(-jitter_s, jitter_s))
+            heapq.heappush(heap, (due, counts["in"], topic, msg, now))
             cond.notify()
 
     for t, (cls, _) in TOPICS.items():
@@ -58,12 +59,15 @@ def lossy_relay(delay_s, jitter_s, loss):
     while not rospy.is_shutdown():
         with cond:
             while heap and heap[0][0] <= time.time():
-                _, _, topic, msg = heapq.heappop(heap)
+                _, _, topic, msg, received = heapq.heappop(heap)
                 pubs[topic].publish(msg)
+                hold_s = time.time() - received   # more than the delay when this process was starved of CPU
+                counts["max_hold_s"] = max(counts["max_hold_s"], round(hold_s, 3))
+                counts["held_over_0_4_s"] += hold_s > 0.4
             cond.wait(min(0.005, max(0.0, heap[0][0] - time.time())) if heap else 0.05)
         if time.time() - last_report > 1.0:
             last_report = time.time()
-            print(json.dumps({"relay_in": counts["in"], "relay_dropped": counts["dropped"]}), flush=True)
+            print(json.dumps(dict(("relay_" + k, v) for k, v in counts.items())), flush=True)
 
 
 class Consumer:
