@@ -48,3 +48,8 @@ TEST(MasterWatchdogJudge, NoAnswerFromTheStartCountsFromTheFirstQuery) {
 
 }  // namespace
 }  // namespace dkff_localization
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
