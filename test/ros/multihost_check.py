@@ -13,7 +13,7 @@ namespaces (multihost_harness.py). rostest's own master is not used: the hosts h
 import json
 import math
 import os
-import signal
+import re
 import sys
 import threading
 import time
@@ -326,9 +326,9 @@ class MultiHost(unittest.TestCase):
         with three_hosts() as net:
             d = self.drive(net, 60.0, respawn=True)
             self.assertTrue(d.wait_stamp(DRIVE_START_S + 8.0, 60.0), "no estimate:\n" + net.logs())
-            pid = net.pid_of("localizer", "dkff_localization_node")
+            pid = net.pids_of("localizer", "dkff_localization_node")[0]
             t_kill = time.time()
-            net.master_process.stop(signal.SIGKILL)
+            net.kill_master()
             exited = wait_for(lambda: not os.path.exists("/proc/%d" % pid) and time.time(), 10.0, 0.05)
             for p in net.processes:      # the rospy nodes do not re-register either: the vehicle's bring-up
                 if p is not d.localizer:  # starts them again with the master
@@ -347,11 +347,11 @@ class MultiHost(unittest.TestCase):
             self.figures.update(exit_after_s=round(exited - t_kill, 2) if exited else None,
                                 master_back_after_s=round(t_master - t_kill, 2),
                                 fatal=[ln for ln in log.splitlines() if "ROS master" in ln][:1],
-                                exit_lines=[ln.strip() for ln in log.splitlines() if "exit code" in ln][:2],
+                                exit_codes=re.findall(r"process has died \[pid \d+, exit code (-?\d+)", log),
                                 error_after_m=d.history.last_error())
             self.assertTrue(exited, "the localizer kept running without its master: %s" % self.figures)
             self.assertLessEqual(exited - t_kill, 5.0, "exited too late: %s" % self.figures)
-            self.assertRegex(log, r"dkff_localization-1\*? process has died \[pid %d, exit code 2" % pid,
+            self.assertRegex(log, r"\[dkff_localization-1\] process has died \[pid %d, exit code 2," % pid,
                              "no exit code 2: %s" % self.figures)
             self.assertIn("restarting process", log, "not respawned: %s" % self.figures)
             self.assertTrue(converged, "no converged estimate after the respawn: %s\n%s" % (self.figures, net.logs()))

@@ -327,17 +327,28 @@ class Network:
             if self.master_call("setParam", key, value) is None:
                 raise RuntimeError("could not set %s on the master" % key)
 
-    def pid_of(self, host, name):
-        """The pid of the process of `host` whose command line contains `name` (None if there is none)."""
+    def pids_of(self, host, *names):
+        """The pids of the processes of `host` whose command line contains one of `names`."""
         _, out = run(["ip", "netns", "pids", self.ns(host)], check=False)
+        pids = []
         for pid in out.split():
             try:
                 with open("/proc/%s/cmdline" % pid, "rb") as f:
-                    if name.encode() in f.read():
-                        return int(pid)
+                    cmdline = f.read()
             except OSError:
+                continue
+            if any(n.encode() in cmdline for n in names):
+                pids.append(int(pid))
+        return pids
+
+    def kill_master(self):
+        """SIGKILL to roscore and what it started (rosmaster and rosout run in sessions of their own)."""
+        for pid in self.pids_of(self.master, "roscore", "rosmaster", "rosout"):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
                 pass
-        return None
+        self.master_process.stop(signal.SIGKILL)
 
     def start_localizer(self, host="localizer", respawn=False):
         """The standalone node under roslaunch (which gives `respawn`); parameters come from the master."""
