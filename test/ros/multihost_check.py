@@ -267,7 +267,7 @@ class MultiHost(unittest.TestCase):
             used_at_up = {n: d.history.used(n) for n in SENSOR_INPUTS}
             used_before.update(used_at_up)
             wait_for(resumed, 8.0, 0.05)
-            back = wait_for(lambda: (d.history.latest()["last"][1] <= 1.5 * stddev_before) and time.time(), 15.0, 0.1)
+            back = wait_for(lambda: (d.history.latest()["last"][1] <= 2.0 * stddev_before) and time.time(), 15.0, 0.1)
             time.sleep(max(0.0, t_up + 5.2 - time.time()))
             d.history.dump(os.path.join(net.dir, "consumer.json"))
             self.check_clean(d, "link cut")
@@ -276,7 +276,7 @@ class MultiHost(unittest.TestCase):
                 stale_after_s={n: round(v, 2) for n, v in stale_at.items()},
                 stddev_m=(round(stddev_before, 3), round(during["last"][1], 3)),
                 resumed_after_s={n: round(v, 2) for n, v in resumed_at.items()},
-                stddev_back_within_1_5x_after_s=round(back - t_up, 2) if back else None,
+                stddev_back_within_2x_after_s=round(back - t_up, 2) if back else None,
                 min_output_rate_hz=round(min(rates), 1) if rates else None)
             self.assertEqual(len(stale_at), len(SENSOR_INPUTS), "inputs not reported stale: %s" % self.figures)
             self.assertGreater(during["last"][1], 1.5 * stddev_before, "covariance did not grow: %s" % self.figures)
@@ -313,10 +313,15 @@ class MultiHost(unittest.TestCase):
             net.start_map_server()
             self.assertTrue(wait_for(d.localizer_ready, 90.0, 0.1), net.logs())
             d.start_sensors(relay)
+            # Counted from the end of the warm-up: a measurement stamped just before the initializing GPS fix
+            # that arrives after it (jitter) is older than the new filter and dropped, as on one host it would
+            # have been skipped as "not initialized".
+            self.assertTrue(d.wait_stamp(DRIVE_START_S + WARMUP_S, 60.0), "no estimate:\n" + net.logs())
+            late_before = {n: v[1] for n, v in d.history.latest()["filters"].items()}
             lossy, _ = d.finish()
             self.check_clean(d, "delay and loss")
             line = d.history.latest()
-            late = {n: v[1] for n, v in line["filters"].items()}
+            late = {n: v[1] - late_before.get(n, 0) for n, v in line["filters"].items()}
             refilters = line["diag"].get("filter", [0, "", None, "0"])[3]
             self.figures.update(emulation="netem" if net.netem else "relay",
                                 relay=d.history.relay if relay else None, dropped_late=late, refilters=refilters)

@@ -229,10 +229,14 @@ class Network:
     def __exit__(self, *exc):
         if self.master_thread:
             self.master_thread.shutdown(wait=False)
+        # The hosts are thrown away: 2 s for the processes to end on SIGINT, then SIGKILL.
         for p in self.processes:
             p.send(signal.SIGINT)
-        for p in reversed(self.processes):
-            p.stop(timeout_s=5.0)
+        deadline = time.time() + 2.0
+        while time.time() < deadline and any(p.alive() for p in self.processes):
+            time.sleep(0.05)
+        for p in self.processes:
+            p.stop(signal.SIGKILL, timeout_s=5.0)
         for host in self.hosts:
             kill_namespace(self.ns(host))
         failed = exc and exc[0] is not None
@@ -362,7 +366,7 @@ class Network:
         """The simulator (the demo town, seed 1) publishing its /clock as clock_topic (the clock relay republishes
         it, so that ROS time does not travel over the sensor link) and its topics under ns."""
         cmd = [os.path.join(self.libexec(), "simulator"), "_duration:=%g" % duration_s,
-               "_rate_factor:=%g" % rate_factor, "_start_delay_s:=2.0", "/clock:=" + clock_topic]
+               "_rate_factor:=%g" % rate_factor, "_start_delay_s:=1.0", "/clock:=" + clock_topic]
         if ns:
             cmd.append("__ns:=" + ns)
         return self.start(host, "simulator", cmd)
