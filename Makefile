@@ -43,8 +43,8 @@ test: build lint
 
 # For iterating: the same linters, gtests, rostests and Python tests without the long robustness_soak, the colcon
 # build and the fuzzer (CI runs `make test`).
-QUICK_ROSTESTS := $(patsubst test/ros/%,run_tests_dkff_localization_rostest_test_ros_%,\
-  $(filter-out test/ros/robustness_soak.test,$(sort $(wildcard test/ros/*.test))))
+QUICK_ROSTESTS := $(patsubst $(ROOT)/test/ros/%,run_tests_dkff_localization_rostest_test_ros_%,\
+  $(filter-out %/robustness_soak.test,$(sort $(wildcard $(ROOT)/test/ros/*.test))))
 test-quick: build lint
 	@rm -rf $(RESULTS) && mkdir -p $(RESULTS) && rm -rf $(WS)/build/test_results
 	$(CATKIN_MAKE) tests
