@@ -21,6 +21,7 @@ import unittest
 
 import rostest
 
+from dkff_test_helpers import wait_for
 from multihost_harness import Network, why_unsupported
 
 DRIVE_START_S = 1000.0      # the simulator's start_time_s
@@ -73,15 +74,6 @@ class History:
     def used(self, name):
         line = self.latest()
         return line["filters"].get(name, [0])[0] if line else 0
-
-
-def wait_for(predicate, timeout_s, period_s=0.1):
-    deadline = time.time() + timeout_s
-    value = predicate()
-    while not value and time.time() < deadline:
-        time.sleep(period_s)
-        value = predicate()
-    return value
 
 
 class Drive:
