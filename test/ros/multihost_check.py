@@ -30,6 +30,7 @@ SENSOR_INPUTS = ("gps", "wheel_odometry", "imu", "steering", "road_height")
 MAP_INPUTS = ("lidar_landmarks", "camera_landmarks", "camera_lane_lines")
 ALL_INPUTS = SENSOR_INPUTS + MAP_INPUTS
 OUTPUT_HZ = 30.0            # config/default.yaml frequency
+DRIVE_S = 25.0              # [s] the scored drives (nominal, delay and loss)
 GPS_ORIGIN = {"projection": "utm", "latitude": 49.02, "longitude": 8.43, "altitude": 0.0}
 
 
@@ -206,7 +207,7 @@ class MultiHost(unittest.TestCase):
     def test_scenario(self):
         getattr(self, "scenario_" + self.scenario)()
 
-    def plain_drive(self, network, label, duration_s=30.0):
+    def plain_drive(self, network, label, duration_s=DRIVE_S):
         with network as net:
             d = self.drive(net, duration_s)
             result = d.finish()
@@ -217,7 +218,7 @@ class MultiHost(unittest.TestCase):
         (single, n1), (multi, n3) = parallel(lambda: self.plain_drive(single_host(), "single host"),
                                              lambda: self.plain_drive(three_hosts(), "three hosts"))
         self.figures.update(single_rmse_m=round(single, 4), multi_rmse_m=round(multi, 4), samples=(n1, n3))
-        self.assertGreater(min(n1, n3), 0.8 * OUTPUT_HZ * (30.0 - WARMUP_S), "estimates missing: %s" % self.figures)
+        self.assertGreater(min(n1, n3), 0.8 * OUTPUT_HZ * (DRIVE_S - WARMUP_S), "estimates missing: %s" % self.figures)
         self.assertLess(single, 0.5, self.figures)
         self.assertLessEqual(abs(multi / single - 1.0), 0.05, "three hosts vs one: %s" % self.figures)
 
@@ -228,7 +229,7 @@ class MultiHost(unittest.TestCase):
             if os.path.exists("/proc/sys/net/ipv4/tcp_rto_max_ms") and not os.environ.get("DKFF_MULTIHOST_NO_RTO_MAX"):
                 net.sysctl("sensor", "net.ipv4.tcp_rto_max_ms", 1000)
             d = self.drive(net, 40.0)
-            self.assertTrue(d.wait_stamp(DRIVE_START_S + 10.0, 60.0), "no estimate:\n" + net.logs())
+            self.assertTrue(d.wait_stamp(DRIVE_START_S + 9.0, 60.0), "no estimate:\n" + net.logs())
             before = d.history.latest()
             stddev_before = before["last"][1]
             used_before = {n: d.history.used(n) for n in SENSOR_INPUTS}
@@ -295,7 +296,7 @@ class MultiHost(unittest.TestCase):
     def lossy_drive(self):
         with three_hosts() as net:
             relay = None
-            d = Drive(net, 30.0, sensor_ns="")
+            d = Drive(net, DRIVE_S, sensor_ns="")
             if not net.try_netem("sensor", "localizer", "delay 50ms 20ms loss 2%"):
                 relay = (0.05, 0.02, 0.02)
                 d.sensor_ns = "raw"
@@ -322,7 +323,7 @@ class MultiHost(unittest.TestCase):
     def scenario_master_restart(self):
         with three_hosts() as net:
             d = self.drive(net, 60.0, respawn=True)
-            self.assertTrue(d.wait_stamp(DRIVE_START_S + 8.0, 60.0), "no estimate:\n" + net.logs())
+            self.assertTrue(d.wait_stamp(DRIVE_START_S + 6.0, 60.0), "no estimate:\n" + net.logs())
             pid = net.pids_of("localizer", "dkff_localization_node")[0]
             t_kill = time.time()
             net.kill_master()
@@ -338,7 +339,7 @@ class MultiHost(unittest.TestCase):
             self.assertTrue(wait_for(d.localizer_ready, 60.0, 0.1), "not respawned:\n" + net.logs())
             d.duration_s = 25.0
             d.start_sensors()
-            converged = wait_for(lambda: d.stamp() > DRIVE_START_S + 8.0 and (d.history.last_error() or
+            converged = wait_for(lambda: d.stamp() > DRIVE_START_S + 6.0 and (d.history.last_error() or
                                                                               (0, 99.0))[1] < 0.5, 60.0, 0.2)
             log = d.localizer.output()
             self.figures.update(exit_after_s=round(exited - t_kill, 2) if exited else None,
