@@ -229,7 +229,7 @@ class MultiHost(unittest.TestCase):
             if os.path.exists("/proc/sys/net/ipv4/tcp_rto_max_ms") and not os.environ.get("DKFF_MULTIHOST_NO_RTO_MAX"):
                 net.sysctl("sensor", "net.ipv4.tcp_rto_max_ms", 1000)
             d = self.drive(net, 40.0)
-            self.assertTrue(d.wait_stamp(DRIVE_START_S + 9.0, 60.0), "no estimate:\n" + net.logs())
+            self.assertTrue(d.wait_stamp(DRIVE_START_S + 10.0, 60.0), "no estimate:\n" + net.logs())
             before = d.history.latest()
             stddev_before = before["last"][1]
             used_before = {n: d.history.used(n) for n in SENSOR_INPUTS}
