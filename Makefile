@@ -12,7 +12,7 @@ SOURCE_WS := source $(WS)/devel/setup.bash
 CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DDKFF_PYDEPS_DIR=$(BUILD)/pydeps -j$(JOBS)
 
-.PHONY: all setup link-ws build test test-core test-ros test-python lint colcon-check install-check benchmark demo evaluate fuzz clean
+.PHONY: all setup link-ws build test test-quick test-core test-ros test-python lint colcon-check install-check benchmark demo evaluate fuzz clean
 
 all: build
 
@@ -51,6 +51,18 @@ test: build lint
 	$(MAKE) --no-print-directory colcon-check
 	$(MAKE) --no-print-directory install-check
 	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60
+	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
+
+# For iterating: the same linters, gtests, rostests and Python tests without the long robustness_soak, the colcon
+# build, the install check and the fuzzer (CI runs `make test`).
+QUICK_ROSTESTS := $(patsubst $(ROOT)/test/ros/%,run_tests_dkff_localization_rostest_test_ros_%,\
+  $(filter-out %/robustness_soak.test,$(sort $(wildcard $(ROOT)/test/ros/*.test))))
+test-quick: build lint
+	@rm -rf $(RESULTS) && mkdir -p $(RESULTS) && rm -rf $(WS)/build/test_results
+	$(CATKIN_MAKE) tests
+	$(SOURCE_WS) && $(CATKIN_MAKE) -j1 run_tests_dkff_localization_gtest $(QUICK_ROSTESTS)
+	$(SOURCE_WS) && cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
+	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
 
 lint: setup link-ws
