@@ -86,7 +86,7 @@ map:
 
 # One local filter per entry. Common keys:
 #   name (required, unique), type (required: gps | odometry | imu | steering | road_height | points3d |
-#   camera_points | camera_lines), topic (required), queue_size [msgs, default 50],
+#   camera_points | camera_lines | pose | twist | gnss_heading), topic (required), queue_size [msgs, default 50],
 #   gate_probability: chi-square quantile of the Mahalanobis gate in [0, 1), 0 disables [default 0.999],
 #   max_iterations: iterated linearization steps [1..20, default 1; 3 for camera_lines],
 #   fault_exclusion: exclude the filter while inconsistent with the master [default true],
@@ -100,14 +100,31 @@ map:
 #   Keep out_of_order_window > the largest latency + transport delay.
 # Per type (defaults in brackets):
 #   gps:      use_altitude [true in 3d, must be false in 2d], position_variance [m^2, 25.0: when the fix's
-#             covariance_type is UNKNOWN]
+#             covariance_type is UNKNOWN], velocity_topic [string, "" = off: the receiver's ENU velocity as
+#             geometry_msgs/TwistWithCovarianceStamped (linear.x east, .y north, .z up [m/s], frame = the
+#             antenna), fused horizontally (and vertically in 3d) by a local filter of its own named
+#             <name>_velocity], velocity_variance [(m/s)^2, 0.01: where its covariance is zero]
 #   odometry: use_speed [true], use_yaw_rate [true], use_lateral_velocity [false], speed_variance [(m/s)^2, 0.01],
 #             yaw_rate_variance [(rad/s)^2, 0.001], lateral_velocity_variance [(m/s)^2, 0.01]
 #             (variances used where the twist covariance is zero = unknown)
+#   twist:    geometry_msgs/TwistWithCovarianceStamped of header.frame_id (TF to base_link): the keys of odometry
 #   imu:      use_yaw_rate [true], use_pitch_rate [true in 3d], use_longitudinal_accel [false], gravity [m/s^2,
 #             9.80665], yaw_rate_variance [0.001], pitch_rate_variance [0.001], accel_variance [(m/s^2)^2, 0.05]
 #             (where the covariance is zero), unmodelled_accel_variance [(m/s^2)^2, 0.5: the vehicle's own
-#             acceleration, which no state holds, added to the specific-force variance]
+#             acceleration, which no state holds, added to the specific-force variance],
+#             use_orientation_yaw [false], use_orientation_pitch [false, 3d only]: the absolute orientation
+#             (ENU, REP-103/145; orientation_covariance[0] = -1 = none: such messages are dropped and counted),
+#             yaw_offset [rad, 0.0, in [-2 pi, 2 pi]: added to the measured yaw, e.g. the magnetic declination],
+#             orientation_variance [rad^2, 0.01: where the orientation variance is zero]
+#   gnss_heading: dual-antenna heading as sensor_msgs/Imu orientation (yaw only, ENU yaw of base_link after
+#             the TF mounting and yaw_offset [rad, 0.0: the antenna baseline's angle]), orientation_variance
+#             [rad^2, 0.01]
+#   pose:     geometry_msgs/PoseWithCovarianceStamped, the pose of base_link in header.frame_id (TF to map_frame):
+#             use_x [true], use_y [true], use_z [true in 3d], use_yaw [true], use_pitch [true in 3d] (z and pitch
+#             must be false in 2d), differential [false: true fuses the change between consecutive messages as
+#             the mean body twist, x/y/z -> forward/lateral/vertical speed, yaw -> yaw rate, pitch -> pitch
+#             rate], position_variance [m^2, 1.0] and orientation_variance [rad^2, 0.01] where the message's
+#             variance is zero
 #   steering, road_height: no options (variances from the message; road_height needs model 3d)
 #   points3d: max_range [m, 60.0: landmarks this close to the sensor are association candidates when
 #             map_id = 0], max_candidates [30]

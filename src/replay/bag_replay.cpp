@@ -218,6 +218,29 @@ void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
         else
           used = false;
         break;
+      case InputType::kPose:
+        if (auto msg = m.instantiate<geometry_msgs::PoseWithCovarianceStamped>())
+          core_->addPose(i, *msg, now_s);
+        else
+          used = false;
+        break;
+      case InputType::kTwist:
+      case InputType::kGpsVelocity:
+        if (auto msg = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
+          if (in.type == InputType::kTwist)
+            core_->addTwist(i, *msg, now_s);
+          else
+            core_->addGpsVelocity(i, *msg, now_s);
+        } else {
+          used = false;
+        }
+        break;
+      case InputType::kGnssHeading:
+        if (auto msg = m.instantiate<sensor_msgs::Imu>())
+          core_->addGnssHeading(i, *msg, now_s);
+        else
+          used = false;
+        break;
     }
     if (used) {
       ++result_.messages;

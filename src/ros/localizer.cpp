@@ -184,6 +184,28 @@ void Localizer::subscribeInputs() {
           core_->addCameraLines(i, m, now());
         }));
         break;
+      case InputType::kPose:
+        subscribers_.push_back(subscribeInput<geometry_msgs::PoseWithCovarianceStamped>(
+            nh_, in.topic, in.queue_size, [=](const auto& m) {
+              std::lock_guard<std::mutex> lock(mutex_);
+              core_->addPose(i, m, now());
+            }));
+        break;
+      case InputType::kTwist:
+      case InputType::kGpsVelocity:
+        subscribers_.push_back(subscribeInput<geometry_msgs::TwistWithCovarianceStamped>(
+            nh_, in.topic, in.queue_size, [=, type = in.type](const auto& m) {
+              std::lock_guard<std::mutex> lock(mutex_);
+              if (type == InputType::kTwist) core_->addTwist(i, m, now());
+              else core_->addGpsVelocity(i, m, now());
+            }));
+        break;
+      case InputType::kGnssHeading:
+        subscribers_.push_back(subscribeInput<sensor_msgs::Imu>(nh_, in.topic, in.queue_size, [=](const auto& m) {
+          std::lock_guard<std::mutex> lock(mutex_);
+          core_->addGnssHeading(i, m, now());
+        }));
+        break;
     }
     if (!in.camera_info_topic.empty()) {
       subscribers_.push_back(subscribeInput<sensor_msgs::CameraInfo>(nh_, in.camera_info_topic, 1, [=](const auto& m) {

@@ -11,6 +11,7 @@
 #include "dkff_localization/ros/message_checks.h"
 #include "dkff_localization/ros/road_surface.h"
 #include "dkff_localization/ros/state_output.h"
+#include "localizer_core_submit.h"
 
 namespace dkff_localization {
 
@@ -107,6 +108,7 @@ InputContext LocalizerCore::context(const InputSlot& slot) const {
   ctx.params = &slot.params;
   ctx.tf = tf_.get();
   ctx.base_frame = params_.base_frame;
+  ctx.map_frame = params_.map_frame;
   ctx.idx = stateIndex();
   ctx.state = dkff_->initialized() ? &dkff_->state() : nullptr;
   ctx.covariance = dkff_->initialized() ? &dkff_->covariance() : nullptr;
@@ -142,27 +144,6 @@ std::string LocalizerCore::stampProblem(InputSlot& slot, double stamp_s, double 
   recent.push_back(stamp_s);
   if (recent.size() > 16) recent.pop_front();
   return std::string();
-}
-
-template <class Msg, class Fn>
-void LocalizerCore::submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert) {
-  InputSlot& slot = inputs_.at(input);
-  const double stamp_s = msg.header.stamp.toSec();
-  received(slot, stamp_s, now_s);
-  const std::string stamp_problem = stampProblem(slot, stamp_s, now_s);
-  if (!stamp_problem.empty()) {
-    apply(input, Conversion::invalid(stamp_problem), now_s);
-    return;
-  }
-  Conversion c = convert(msg, context(slot));
-  if (c.status == Conversion::Status::kWaitForTransform && now_s - stamp_s < params_.transform_timeout_s) {
-    // Keep a copy and retry at the next update: a transform is often just a little behind.
-    auto copy = std::make_shared<const Msg>(msg);
-    slot.pending.push_back({stamp_s, now_s, [copy, convert](const InputContext& ctx) { return convert(*copy, ctx); }});
-    ++slot.stats.delayed;
-    return;
-  }
-  apply(input, std::move(c), now_s);
 }
 
 void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
@@ -213,9 +194,10 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
 }
 
 std::optional<double> LocalizerCore::yawRateOf(const InputParams& p, const core::Measurement& m) {
-  // z layouts of OdometryTwist (speed, yaw rate, lateral) and Imu (yaw rate, pitch rate, accel).
+  // z layouts of OdometryTwist (speed, yaw rate, lateral) and Imu (yaw rate, pitch rate, accel; the rates
+  // come first when an orientation is fused too).
   if (!p.use_yaw_rate || m.z.size() == 0) return std::nullopt;
-  if (p.type == InputType::kOdometry) return m.z(p.use_speed ? 1 : 0);
+  if (p.type == InputType::kOdometry || p.type == InputType::kTwist) return m.z(p.use_speed ? 1 : 0);
   if (p.type == InputType::kImu) return m.z(0);
   return std::nullopt;
 }
@@ -309,7 +291,7 @@ void LocalizerCore::addImu(std::size_t input, const sensor_msgs::Imu& msg, doubl
         log(LogLevel::kWarn, "initialization.heading_from_imu: no usable orientation: " + problem);
       }
     }
-    return convertImu(m, ctx);
+    return convertImuInput(m, ctx);
   });
 }
 

@@ -1,4 +1,4 @@
-// nav_msgs/Odometry (its twist, in child_frame_id) -> OdometryTwist (paper eq 11): forward speed, yaw rate and
+// nav_msgs/Odometry (its twist, in child_frame_id) and geometry_msgs/TwistWithCovarianceStamped -> OdometryTwist (paper eq 11): forward speed, yaw rate and
 // optionally lateral speed of base_link.
 #include <cmath>
 
@@ -19,10 +19,23 @@ core::Matrix3 skew(const core::Vector3& v) {
 }  // namespace
 
 Conversion convertOdometry(const nav_msgs::Odometry& msg, const InputContext& ctx) {
+  return convertBodyTwist(msg.header.stamp, msg.child_frame_id, msg.twist, ctx);
+}
+
+Conversion convertTwist(const geometry_msgs::TwistWithCovarianceStamped& msg, const InputContext& ctx) {
+  // The twist of header.frame_id, expressed in it (as an Odometry's twist in its child frame).
+  if (normalizeFrame(msg.header.frame_id).empty()) {
+    return Conversion::invalid("empty header.frame_id (the frame whose twist this is)");
+  }
+  return convertBodyTwist(msg.header.stamp, msg.header.frame_id, msg.twist, ctx);
+}
+
+Conversion convertBodyTwist(const ros::Time& stamp, const std::string& frame,
+                            const geometry_msgs::TwistWithCovariance& msg_twist, const InputContext& ctx) {
   const InputParams& p = *ctx.params;
   Conversion c;
-  c.stamp_s = msg.header.stamp.toSec();
-  const auto& t = msg.twist.twist;
+  c.stamp_s = stamp.toSec();
+  const auto& t = msg_twist.twist;
   Eigen::Matrix<double, 6, 1> twist;
   twist << t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z;
   if (!twist.allFinite()) return Conversion::invalid("twist not finite");
@@ -32,7 +45,7 @@ Conversion convertOdometry(const nav_msgs::Odometry& msg, const InputContext& ct
                                         p.yaw_rate_variance, p.yaw_rate_variance,         p.yaw_rate_variance};
   core::Matrix cov;
   std::string problem;
-  switch (extractCovariance(msg.twist.covariance.data(), 6, {0, 1, 2, 3, 4, 5}, defaults, cov, &problem)) {
+  switch (extractCovariance(msg_twist.covariance.data(), 6, {0, 1, 2, 3, 4, 5}, defaults, cov, &problem)) {
     case CovarianceStatus::kValid:
       break;
     case CovarianceStatus::kAbsent:
@@ -44,11 +57,11 @@ Conversion convertOdometry(const nav_msgs::Odometry& msg, const InputContext& ct
 
   // The twist is given in child_frame_id; bring it to base_link: w_b = R w_c, v_b = R v_c - w_b x r
   // (r = the child origin in base_link), i.e. J = [[R, [r]x R], [0, R]].
-  const std::string child = normalizeFrame(msg.child_frame_id);
+  const std::string child = normalizeFrame(frame);
   if (!child.empty() && child != ctx.base_frame) {
     core::Isometry3 base_T_child;
     std::string error;
-    if (!lookupTransform(*ctx.tf, ctx.base_frame, child, msg.header.stamp, base_T_child, &error)) {
+    if (!lookupTransform(*ctx.tf, ctx.base_frame, child, stamp, base_T_child, &error)) {
       return Conversion::waitForTransform(error);
     }
     const core::Matrix3 R = base_T_child.linear();

@@ -22,6 +22,14 @@ const char* inputTypeName(InputType type) {
       return "camera_points";
     case InputType::kCameraLines:
       return "camera_lines";
+    case InputType::kPose:
+      return "pose";
+    case InputType::kTwist:
+      return "twist";
+    case InputType::kGnssHeading:
+      return "gnss_heading";
+    case InputType::kGpsVelocity:
+      return "gps_velocity";
   }
   return "unknown";
 }
@@ -30,8 +38,10 @@ namespace {
 
 constexpr int kCameraLinesDefaultIterations = 3;
 
-const std::vector<std::string> kTypeNames = {"gps",         "odometry", "imu",           "steering",
-                                             "road_height", "points3d", "camera_points", "camera_lines"};
+// In the order of InputType; gps_velocity is not configured by itself (a gps input's velocity_topic).
+const std::vector<std::string> kTypeNames = {"gps",          "odometry", "imu",           "steering",
+                                             "road_height",  "points3d", "camera_points", "camera_lines",
+                                             "pose",         "twist",    "gnss_heading"};
 
 InputType parseType(const ParamReader& r) {
   const std::string t = r.getOneOf("type", "", kTypeNames);
@@ -124,28 +134,25 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.use_altitude = r.getBool("use_altitude", model_3d);
       if (p.use_altitude && !model_3d) r.fail("use_altitude", "the 2d model has no altitude state");
       p.position_variance_m2 = r.getPositive("position_variance", p.position_variance_m2);
+      loadGpsVelocityParams(r, p);
       break;
     case InputType::kOdometry:
-      p.use_speed = r.getBool("use_speed", p.use_speed);
-      p.use_yaw_rate = r.getBool("use_yaw_rate", p.use_yaw_rate);
-      p.use_lateral_velocity = r.getBool("use_lateral_velocity", p.use_lateral_velocity);
-      if (!p.use_speed && !p.use_yaw_rate && !p.use_lateral_velocity) {
-        r.fail("use_speed", "an odometry input must use at least one of speed, yaw rate, lateral velocity");
-      }
-      p.speed_variance = r.getPositive("speed_variance", p.speed_variance);
-      p.yaw_rate_variance = r.getPositive("yaw_rate_variance", p.yaw_rate_variance);
-      p.lateral_velocity_variance = r.getPositive("lateral_velocity_variance", p.lateral_velocity_variance);
+    case InputType::kTwist:
+      loadTwistInputParams(r, p);
       break;
     case InputType::kImu:
       p.use_yaw_rate = r.getBool("use_yaw_rate", p.use_yaw_rate);
       p.use_pitch_rate = r.getBool("use_pitch_rate", model_3d);
       p.use_longitudinal_accel = r.getBool("use_longitudinal_accel", p.use_longitudinal_accel);
+      loadImuOrientationParams(r, model_3d, p);
       if (!model_3d && p.use_pitch_rate) r.fail("use_pitch_rate", "the 2d model has no climb angle");
       if (!model_3d && p.use_longitudinal_accel) {
         r.fail("use_longitudinal_accel", "the 2d model has no climb angle");
       }
-      if (!p.use_yaw_rate && !p.use_pitch_rate && !p.use_longitudinal_accel) {
-        r.fail("use_yaw_rate", "an IMU input must use at least one of yaw rate, pitch rate, longitudinal accel");
+      if (!p.use_yaw_rate && !p.use_pitch_rate && !p.use_longitudinal_accel && !p.use_orientation_yaw &&
+          !p.use_orientation_pitch) {
+        r.fail("use_yaw_rate", "an IMU input must use at least one of yaw rate, pitch rate, longitudinal accel, "
+                               "orientation yaw, orientation pitch");
       }
       p.gravity_mps2 = r.getInRange("gravity", p.gravity_mps2, 9.7, 9.9);
       p.yaw_rate_variance = r.getPositive("yaw_rate_variance", p.yaw_rate_variance);
@@ -153,6 +160,13 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.accel_variance = r.getPositive("accel_variance", p.accel_variance);
       p.unmodelled_accel_variance = r.getNonNegative("unmodelled_accel_variance", p.unmodelled_accel_variance);
       break;
+    case InputType::kPose:
+      loadPoseInputParams(r, model_3d, p);
+      break;
+    case InputType::kGnssHeading:
+      loadGnssHeadingParams(r, p);
+      break;
+    case InputType::kGpsVelocity:  // not a configurable type (parseType never returns it)
     case InputType::kSteering:
       break;
     case InputType::kRoadHeight:
@@ -239,6 +253,7 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
     collect(entry);
   }
   if (p.inputs.empty()) r.fail("inputs", "must list at least one input");
+  addGpsVelocityInputs(r, p.inputs, p.is3d());
   // A saved seeds file (issue 8, time_offset_params.cpp) replaces the inputs' time_offset.
   const ParamReader seeds = r.child("time_offset_seeds");
   applyTimeOffsetSeeds(seeds, p.inputs);

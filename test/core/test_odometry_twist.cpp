@@ -78,3 +78,28 @@ TEST(OdometryTwist, JacobianMatchesFiniteDifferencesInBothLayouts) {
     }
   }
 }
+
+TEST(OdometryTwist, VerticalBodySpeedIsZeroAlongTheClimbAndNeeds3d) {
+  const StateIndex idx = StateIndex::filter3d();
+  Vector x = Vector::Zero(idx.size);
+  // Driving 5 m/s up a 0.1 rad grade heading north: no velocity along body z.
+  x(idx.yaw) = M_PI / 2, x(idx.alpha) = 0.1;
+  x(idx.vy) = 5 * std::cos(0.1), x(idx.vz) = 5 * std::sin(0.1);
+  const OdometryTwist vertical(true, false, false, true);
+  EXPECT_EQ(vertical.dimension(), 2);
+  Vector h;
+  Matrix H;
+  ASSERT_TRUE(vertical.evaluate(x, idx, h, H));
+  EXPECT_NEAR(h(0), 5.0, 1e-12);
+  EXPECT_NEAR(h(1), 0.0, 1e-12);
+  x(idx.vz) += 1.0;  // climbing faster than the grade: body z speed = cos(alpha) * 1
+  ASSERT_TRUE(vertical.evaluate(x, idx, h, H));
+  EXPECT_NEAR(h(1), std::cos(0.1), 1e-12);
+  EXPECT_FALSE(vertical.supports(StateIndex::filter2d()));
+  EXPECT_FALSE(vertical.evaluate(Vector::Zero(7), StateIndex::filter2d(), h, H));
+  std::mt19937 rng(14);
+  const OdometryTwist all(true, true, true, true);
+  for (int trial = 0; trial < 100; ++trial) {
+    EXPECT_TRUE(jacobianMatchesFiniteDifferences(all, randomState(idx, rng), idx));
+  }
+}

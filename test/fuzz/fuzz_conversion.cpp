@@ -75,6 +75,7 @@ XmlRpc::XmlRpcValue input(const std::string& name, const std::string& type) {
   v["type"] = type;
   v["topic"] = name;
   if (type == "camera_points" || type == "camera_lines") v["camera_info_topic"] = "camera/camera_info";
+  if (type == "gps") v["velocity_topic"] = "gps/velocity";
   return v;
 }
 
@@ -93,12 +94,16 @@ XmlRpc::XmlRpcValue validTree(FuzzInput& in, bool is3d) {
   t["out_of_order_window"] = in.real(0.2, 1.0);
   t["transform_timeout"] = 0.1;
   std::vector<std::string> types = {"gps",      "odometry",      "imu",         "steering",
-                                    "points3d", "camera_points", "camera_lines"};
+                                    "points3d", "camera_points", "camera_lines", "pose",
+                                    "twist",    "gnss_heading"};
   if (is3d) types.push_back("road_height");
   t["inputs"].setSize(static_cast<int>(types.size()));
   for (std::size_t i = 0; i < types.size(); ++i) t["inputs"][static_cast<int>(i)] = input(types[i], types[i]);
   if (!is3d) t["inputs"][0]["use_altitude"] = false;
   if (!is3d) t["inputs"][2]["use_pitch_rate"] = false;
+  t["inputs"][2]["use_orientation_yaw"] = in.flag();
+  t["inputs"][2]["use_orientation_pitch"] = is3d && in.flag();
+  t["inputs"][7]["differential"] = in.flag();
   return t;
 }
 
@@ -253,6 +258,34 @@ void addMessage(FuzzInput& in, dl::LocalizerCore& lc, double now_s) {
         }
       }
       lc.addCameraLines(i, m, now_s);
+      break;
+    }
+    case dl::InputType::kPose: {
+      geometry_msgs::PoseWithCovarianceStamped m;
+      setHeader(in, m.header, now_s, "map");
+      m.pose.pose.position.x = coord(in, -50, 50), m.pose.pose.position.y = coord(in, -50, 50);
+      m.pose.pose.orientation.w = coord(in, -1, 1), m.pose.pose.orientation.z = coord(in, -1, 1);
+      fillCovariance(in, m.pose.covariance, 6, 1.0);
+      lc.addPose(i, m, now_s);
+      break;
+    }
+    case dl::InputType::kTwist:
+    case dl::InputType::kGpsVelocity: {
+      geometry_msgs::TwistWithCovarianceStamped m;
+      setHeader(in, m.header, now_s, type == dl::InputType::kTwist ? "base_link" : "gps");
+      m.twist.twist.linear.x = coord(in, -30, 30), m.twist.twist.linear.y = coord(in, -30, 30);
+      m.twist.twist.linear.z = coord(in, -1, 1), m.twist.twist.angular.z = coord(in, -1, 1);
+      fillCovariance(in, m.twist.covariance, 6, 0.1);
+      if (type == dl::InputType::kTwist) lc.addTwist(i, m, now_s);
+      else lc.addGpsVelocity(i, m, now_s);
+      break;
+    }
+    case dl::InputType::kGnssHeading: {
+      sensor_msgs::Imu m;
+      setHeader(in, m.header, now_s, "gps");
+      m.orientation.w = coord(in, -1, 1), m.orientation.z = coord(in, -1, 1);
+      fillCovariance(in, m.orientation_covariance, 3, 0.01);
+      lc.addGnssHeading(i, m, now_s);
       break;
     }
   }

@@ -9,6 +9,8 @@
 #include <dkff_localization/PointDetectionArray.h>
 #include <dkff_localization/RoadHeight.h>
 #include <dkff_localization/SteeringAngle.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
+#include <geometry_msgs/TwistWithCovarianceStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Imu.h>
@@ -33,6 +35,7 @@ struct InputContext {
   const InputParams* params = nullptr;
   const tf2::BufferCore* tf = nullptr;
   std::string base_frame = "base_link";
+  std::string map_frame = "map";
   core::StateIndex idx;
   /// The current fused estimate (candidate search, polyline segment choice); nullptr before initialization.
   const core::Vector* state = nullptr;
@@ -75,6 +78,34 @@ Conversion gpsFixToMap(const sensor_msgs::NavSatFix& msg, const InputContext& ct
 Conversion convertGps(const sensor_msgs::NavSatFix& msg, const InputContext& ctx);
 Conversion convertOdometry(const nav_msgs::Odometry& msg, const InputContext& ctx);
 Conversion convertImu(const sensor_msgs::Imu& msg, const InputContext& ctx);
+/// The whole imu input: the rates of convertImu and, with use_orientation_yaw/pitch, the orientation
+/// (imu_orientation_input.cpp).
+Conversion convertImuInput(const sensor_msgs::Imu& msg, const InputContext& ctx);
+/// gnss_heading: a dual-antenna receiver's heading as an Imu orientation; yaw only.
+Conversion convertGnssHeading(const sensor_msgs::Imu& msg, const InputContext& ctx);
+/// The twist of header.frame_id (its TF to base_link gives the lever arm), as odometry's.
+Conversion convertTwist(const geometry_msgs::TwistWithCovarianceStamped& msg, const InputContext& ctx);
+/// A twist of `frame` (empty = base_link) expressed in it -> OdometryTwist (odometry and twist inputs).
+Conversion convertBodyTwist(const ros::Time& stamp, const std::string& frame,
+                            const geometry_msgs::TwistWithCovariance& twist, const InputContext& ctx);
+/// gps_velocity: a receiver's ENU velocity (linear.x east, .y north, .z up [m/s]) of the antenna
+/// header.frame_id -> GnssVelocity in the map frame.
+Conversion convertGpsVelocity(const geometry_msgs::TwistWithCovarianceStamped& msg, const InputContext& ctx);
+
+/// What a differential pose input keeps between messages: the previous pose in the map frame.
+struct PoseDifferencer {
+  struct Pose {
+    double stamp_s = 0.0;
+    core::Isometry3 map_T_base = core::Isometry3::Identity();
+    Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();  ///< x y z, rotation
+  };
+  std::optional<Pose> previous;
+};
+/// pose: base_link's pose in header.frame_id (robot_localization's convention), brought into the map frame
+/// by TF -> AbsolutePose; with `differential` the change since the previous message, through `previous`
+/// (pose_input.cpp).
+Conversion convertPose(const geometry_msgs::PoseWithCovarianceStamped& msg, const InputContext& ctx,
+                       PoseDifferencer* previous);
 Conversion convertSteering(const SteeringAngle& msg, const InputContext& ctx);
 Conversion convertRoadHeight(const RoadHeight& msg, const InputContext& ctx);
 Conversion convertPointDetections(const PointDetectionArray& msg, const InputContext& ctx);

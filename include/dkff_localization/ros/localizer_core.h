@@ -66,6 +66,11 @@ class LocalizerCore {
   void addCameraPoints(std::size_t input, const ImagePointArray& msg, double now_s);
   void addCameraLines(std::size_t input, const ImageLineArray& msg, double now_s);
   void addCameraInfo(std::size_t input, const sensor_msgs::CameraInfo& msg);
+  // The input types of src/ros/localizer_core_inputs.cpp.
+  void addPose(std::size_t input, const geometry_msgs::PoseWithCovarianceStamped& msg, double now_s);
+  void addTwist(std::size_t input, const geometry_msgs::TwistWithCovarianceStamped& msg, double now_s);
+  void addGnssHeading(std::size_t input, const sensor_msgs::Imu& msg, double now_s);
+  void addGpsVelocity(std::size_t input, const geometry_msgs::TwistWithCovarianceStamped& msg, double now_s);
 
   /// A whole map (the latched `map` topic) or a region around region_center_m (`get_map_region`).
   void setMap(const HdMap& msg, const core::Vector3& region_center_m = core::Vector3::Zero());
@@ -105,6 +110,7 @@ class LocalizerCore {
     InputStats stats;
     int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none
     std::deque<double> recent_stamps_s;  ///< the last few stamps received (duplicate detection)
+    std::shared_ptr<PoseDifferencer> differencer;  ///< differential pose inputs: the previous pose
   };
 
   InputContext context(const InputSlot& slot) const;

@@ -16,7 +16,11 @@
 
 namespace dkff_localization {
 
-enum class InputType { kGps, kOdometry, kImu, kSteering, kRoadHeight, kPoints3d, kCameraPoints, kCameraLines };
+/// kGpsVelocity is not configured by itself: a gps input's velocity_topic adds one (input_type_params.cpp).
+enum class InputType {
+  kGps, kOdometry, kImu, kSteering, kRoadHeight, kPoints3d, kCameraPoints, kCameraLines,
+  kPose, kTwist, kGnssHeading, kGpsVelocity
+};
 
 /// The `type` string of an input ("gps", "odometry", ...), as in LocalFilterStatus.type.
 const char* inputTypeName(InputType type);
@@ -46,6 +50,19 @@ struct InputParams {
   double pitch_rate_variance = 1e-3;      ///< [(rad/s)^2] when the covariance is all zero
   double accel_variance = 0.05;           ///< [(m/s^2)^2] sensor noise, when the covariance is all zero
   double unmodelled_accel_variance = 0.5;  ///< [(m/s^2)^2] the vehicle's own acceleration (no state holds it)
+  // imu, gnss_heading: absolute orientation (input_type_params.cpp)
+  bool use_orientation_yaw = false;       ///< imu: fuse the orientation's yaw (gnss_heading: always)
+  bool use_orientation_pitch = false;     ///< imu: fuse the orientation's pitch (3d only)
+  double yaw_offset_rad = 0.0;            ///< [rad] added to the measured yaw (declination, antenna baseline)
+  double orientation_variance_rad2 = 0.01;  ///< [rad^2] where the message's orientation variance is zero
+  // pose (use_* select the pose components; differential: the change between messages as a body twist)
+  bool use_x = true, use_y = true, use_z = true, use_yaw = true, use_pitch = true;
+  bool differential = false;
+  // gps: a receiver's ENU velocity on its own topic, fused by an input of type gps_velocity named
+  // "<name>_velocity" that the loader adds
+  std::string velocity_topic;
+  double velocity_variance = 0.01;        ///< [(m/s)^2] where the velocity message's variance is zero
+  bool use_vertical_velocity = false;     ///< gps_velocity: fuse linear.z (set in the 3d model)
   // steering, road_height: variance from the message
   // points3d, camera_points, camera_lines
   std::string camera_info_topic;          ///< camera inputs: required
@@ -139,6 +156,16 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
 
 /// One `inputs` entry (used by loadLocalizerParams; exposed for tests).
 InputParams loadInputParams(const ParamReader& r, bool model_3d);
+
+/// The keys of the input types pose, twist, gnss_heading and of the imu orientation and the gps velocity
+/// (src/ros/input_type_params.cpp).
+void loadPoseInputParams(const ParamReader& r, bool model_3d, InputParams& p);
+void loadTwistInputParams(const ParamReader& r, InputParams& p);  ///< odometry and twist
+void loadImuOrientationParams(const ParamReader& r, bool model_3d, InputParams& p);
+void loadGnssHeadingParams(const ParamReader& r, InputParams& p);
+void loadGpsVelocityParams(const ParamReader& r, InputParams& p);
+/// The gps_velocity inputs of the gps inputs with a velocity_topic, appended to `inputs`.
+void addGpsVelocityInputs(const ParamReader& root, std::vector<InputParams>& inputs, bool model_3d);
 
 /// The `motion` struct: wheelbase and process-noise spectral densities (src/ros/motion_parameters.cpp).
 core::MotionParams loadMotionParams(const ParamReader& r);

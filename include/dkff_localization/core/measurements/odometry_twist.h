@@ -10,10 +10,12 @@ namespace core {
 ///   forward speed [m/s]    = body-x component of the map velocity = (vx, vy, vz) . R e_x
 ///   yaw rate [rad/s]       = angular velocity about base_link z = yaw_rate cos(alpha)
 ///   lateral speed [m/s]    = body-y component of the map velocity (z = 0 is the non-holonomic constraint)
+///   vertical speed [m/s]   = body-z component of the map velocity (Filter3D only; a differential pose)
 /// The body projection replaces the paper's vx/v, vy/v rows: it has no singularity at standstill.
 class OdometryTwist : public MeasurementModel {
  public:
-  OdometryTwist(bool use_speed, bool use_yaw_rate, bool use_lateral_velocity = false);
+  OdometryTwist(bool use_speed, bool use_yaw_rate, bool use_lateral_velocity = false,
+                bool use_vertical_velocity = false);
 
   int dimension() const override { return dimension_; }
   const char* name() const override { return "odometry_twist"; }
@@ -21,9 +23,11 @@ class OdometryTwist : public MeasurementModel {
 
   /// False when no component is enabled (evaluate() then always returns false).
   bool valid() const { return dimension_ > 0; }
+  /// False when the vertical speed is enabled and the layout has no climb angle or vertical velocity.
+  bool supports(const StateIndex& idx) const;
 
  private:
-  bool use_speed_, use_yaw_rate_, use_lateral_velocity_;
+  bool use_speed_, use_yaw_rate_, use_lateral_velocity_, use_vertical_velocity_;
   int dimension_;
 };
 

@@ -1,0 +1,32 @@
+// LocalizerCore's entry points of the input types pose, twist, gnss_heading and gps_velocity (the gps
+// input's velocity_topic): each message goes through submitMessage like those of localizer_core.cpp.
+#include "dkff_localization/ros/localizer_core.h"
+#include "localizer_core_submit.h"
+
+namespace dkff_localization {
+
+void LocalizerCore::addPose(std::size_t input, const geometry_msgs::PoseWithCovarianceStamped& msg, double now_s) {
+  InputSlot& slot = inputs_.at(input);
+  if (slot.params.differential && !slot.differencer) slot.differencer = std::make_shared<PoseDifferencer>();
+  std::shared_ptr<PoseDifferencer> previous = slot.differencer;
+  submitMessage(input, msg, now_s,
+                [previous](const geometry_msgs::PoseWithCovarianceStamped& m, const InputContext& ctx) {
+                  return convertPose(m, ctx, previous.get());
+                });
+}
+
+void LocalizerCore::addTwist(std::size_t input, const geometry_msgs::TwistWithCovarianceStamped& msg,
+                             double now_s) {
+  submitMessage(input, msg, now_s, &convertTwist);
+}
+
+void LocalizerCore::addGnssHeading(std::size_t input, const sensor_msgs::Imu& msg, double now_s) {
+  submitMessage(input, msg, now_s, &convertGnssHeading);
+}
+
+void LocalizerCore::addGpsVelocity(std::size_t input, const geometry_msgs::TwistWithCovarianceStamped& msg,
+                                   double now_s) {
+  submitMessage(input, msg, now_s, &convertGpsVelocity);
+}
+
+}  // namespace dkff_localization
