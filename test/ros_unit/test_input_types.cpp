@@ -347,3 +347,8 @@ TEST(InputTypeParameters, GpsVelocityTopicAddsAVelocityInput) {
 
 }  // namespace
 }  // namespace dkff_localization
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
