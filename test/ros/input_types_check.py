@@ -140,29 +140,38 @@ class InputTypes(unittest.TestCase):
         self.assertLess(abs(e[2] - YAW), 0.05)
         self.assertGreater(self._counter("pose_absolute", "used"), 0)
 
-    def test_3_differential_pose_and_twist_move_along_the_heading(self):
+    def _drive(self, publish, duration_s=3.0, speed=1.0):
+        """Publishes publish(s, speed) at 10 Hz for duration_s (s: distance so far [m]), then returns the
+        estimate's motion (along, across) its heading YAW and its final yaw."""
         start = self._estimate()
-        used_before = self._counter("pose_differential", "used")
-        speed, duration = 1.0, 4.0
-        # The visual-odometry track: straight along its own x at 1 m/s, from an arbitrary pose in vo.
         t0 = time.time()
-        while time.time() - t0 < duration:
-            s = speed * (time.time() - t0)
-            self.pose_rel.publish(self._pose("vo", 3.0 + s * math.cos(0.3), -2.0 + s * math.sin(0.3), 0.3, 0.01))
-            self.twist.publish(self._twist(speed))
+        while time.time() - t0 < duration_s:
+            publish(speed * (time.time() - t0), speed)
             time.sleep(0.1)
-        self.twist.publish(self._twist(0.0))
-        time.sleep(0.3)
+        publish(speed * duration_s, 0.0)
+        time.sleep(0.5)
         end = self._estimate()
         dx, dy = end[0] - start[0], end[1] - start[1]
-        along = dx * math.cos(YAW) + dy * math.sin(YAW)
-        across = -dx * math.sin(YAW) + dy * math.cos(YAW)
-        # 4 s at 1 m/s (the estimate's velocity decays after the last message: 0.3 s of margin).
-        self.assertGreater(along, 3.3, "moved (%.2f, %.2f)" % (dx, dy))
-        self.assertLess(along, 4.8, "moved (%.2f, %.2f)" % (dx, dy))
-        self.assertLess(abs(across), 0.3, "moved (%.2f, %.2f)" % (dx, dy))
-        self.assertLess(abs(end[2] - YAW), 0.05, "the differential heading is constant")
+        return dx * math.cos(YAW) + dy * math.sin(YAW), -dx * math.sin(YAW) + dy * math.cos(YAW), end[2]
+
+    def _assert_moved(self, along, across, yaw, distance):
+        # The estimate's velocity decays once the messages stop: a margin of 0.7 m.
+        self.assertGreater(along, distance - 0.7, "moved %.2f along, %.2f across" % (along, across))
+        self.assertLess(along, distance + 0.7, "moved %.2f along, %.2f across" % (along, across))
+        self.assertLess(abs(across), 0.3, "moved %.2f along, %.2f across" % (along, across))
+        self.assertLess(abs(yaw - YAW), 0.05)
+
+    def test_3_differential_pose_moves_along_the_heading(self):
+        used_before = self._counter("pose_differential", "used")
+        # A visual-odometry track: straight along its own x axis turned by 0.3 rad, in a frame 100 m and
+        # 1 rad away from map: only the change between messages matters.
+        def publish(s, speed):
+            self.pose_rel.publish(self._pose("vo", 3.0 + s * math.cos(0.3), -2.0 + s * math.sin(0.3), 0.3, 0.01))
+        self._assert_moved(*self._drive(publish), distance=3.0)
         self.assertGreater(self._counter("pose_differential", "used"), used_before + 10)
+
+    def test_3b_twist_moves_along_the_heading(self):
+        self._assert_moved(*self._drive(lambda s, speed: self.twist.publish(self._twist(speed))), distance=3.0)
         self.assertGreater(self._counter("twist", "used"), 10)
 
     def test_4_bad_messages_are_counted_and_harmless(self):
