@@ -1,17 +1,15 @@
-// The input types pose, twist, gnss_heading, the imu orientation and the gps velocity: their converters
-// (frames from TF, covariance conventions, validation) and their parameters.
+// The converters of the input types pose, twist, gnss_heading, the imu orientation and the gps velocity:
+// frames from TF, covariance conventions, validation (their parameters: test_parameters.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "dkff_localization/ros/inputs.h"
-#include "dkff_localization/ros/parameters.h"
 
 namespace dkff_localization {
 namespace {
 
 using Status = Conversion::Status;
-using XmlRpc::XmlRpcValue;
 
 geometry_msgs::Quaternion quaternion(double yaw, double pitch) {
   const Eigen::Quaterniond q = Eigen::AngleAxisd(yaw, core::Vector3::UnitZ()) *
@@ -254,95 +252,6 @@ TEST_F(InputTypesTest, GpsVelocityInTheMapGridWithTheAntennaLeverArm) {
   auto nan = m;
   nan.twist.twist.linear.y = std::nan("");
   EXPECT_EQ(convertGpsVelocity(nan, ctx_).status, Status::kInvalid);
-}
-
-XmlRpcValue input(const std::string& name, const std::string& type) {
-  XmlRpcValue v;
-  v["name"] = name;
-  v["type"] = type;
-  v["topic"] = name;
-  return v;
-}
-
-std::string errorOf(const XmlRpcValue& tree) {
-  try {
-    loadLocalizerParams(tree, nullptr);
-  } catch (const ParameterError& e) {
-    return e.what();
-  }
-  return "";
-}
-
-XmlRpcValue tree(const std::vector<XmlRpcValue>& inputs, const std::string& model = "3d") {
-  XmlRpcValue t;
-  t["model"] = model;
-  t["initialization"]["mode"] = "pose";
-  t["inputs"].setSize(static_cast<int>(inputs.size()));
-  for (std::size_t i = 0; i < inputs.size(); ++i) t["inputs"][static_cast<int>(i)] = inputs[i];
-  return t;
-}
-
-TEST(InputTypeParameters, DefaultsIn3dAnd2d) {
-  const LocalizerParams p3 = loadLocalizerParams(tree({input("p", "pose"), input("t", "twist")}), nullptr);
-  const InputParams& pose = p3.inputs[0];
-  EXPECT_EQ(pose.type, InputType::kPose);
-  EXPECT_TRUE(pose.use_x && pose.use_y && pose.use_z && pose.use_yaw && pose.use_pitch);
-  EXPECT_FALSE(pose.differential);
-  EXPECT_EQ(p3.inputs[1].type, InputType::kTwist);
-  EXPECT_TRUE(p3.inputs[1].use_speed && p3.inputs[1].use_yaw_rate && !p3.inputs[1].use_lateral_velocity);
-  const LocalizerParams p2 = loadLocalizerParams(tree({input("p", "pose")}, "2d"), nullptr);
-  EXPECT_FALSE(p2.inputs[0].use_z || p2.inputs[0].use_pitch);
-  EXPECT_STREQ(inputTypeName(InputType::kGnssHeading), "gnss_heading");
-}
-
-TEST(InputTypeParameters, BadValuesNameTheKey) {
-  XmlRpcValue z2d = input("p", "pose");
-  z2d["use_z"] = true;
-  EXPECT_NE(errorOf(tree({z2d}, "2d")).find("~inputs[0].use_z"), std::string::npos);
-  XmlRpcValue none = input("p", "pose");
-  none["use_x"] = none["use_y"] = none["use_z"] = none["use_yaw"] = none["use_pitch"] = false;
-  EXPECT_NE(errorOf(tree({none})).find("~inputs[0].use_x"), std::string::npos);
-  XmlRpcValue degrees = input("h", "gnss_heading");
-  degrees["yaw_offset"] = 90.0;
-  EXPECT_NE(errorOf(tree({degrees})).find("~inputs[0].yaw_offset"), std::string::npos);
-  XmlRpcValue pitch2d = input("i", "imu");
-  pitch2d["use_pitch_rate"] = false;
-  pitch2d["use_orientation_pitch"] = true;
-  EXPECT_NE(errorOf(tree({pitch2d}, "2d")).find("use_orientation_pitch"), std::string::npos);
-  XmlRpcValue twist = input("t", "twist");
-  twist["use_speed"] = twist["use_yaw_rate"] = false;
-  EXPECT_NE(errorOf(tree({twist})).find("a twist input"), std::string::npos);
-}
-
-TEST(InputTypeParameters, ImuMayUseTheOrientationAlone) {
-  XmlRpcValue i = input("i", "imu");
-  i["use_yaw_rate"] = i["use_pitch_rate"] = false;
-  EXPECT_NE(errorOf(tree({i})), "");
-  i["use_orientation_yaw"] = true;
-  i["yaw_offset"] = 0.05;
-  const LocalizerParams p = loadLocalizerParams(tree({i}), nullptr);
-  EXPECT_TRUE(p.inputs[0].use_orientation_yaw);
-  EXPECT_DOUBLE_EQ(p.inputs[0].yaw_offset_rad, 0.05);
-}
-
-TEST(InputTypeParameters, GpsVelocityTopicAddsAVelocityInput) {
-  XmlRpcValue g = input("gnss", "gps");
-  g["velocity_topic"] = "gnss/vel";
-  g["gate_probability"] = 0.99;
-  XmlRpcValue t = tree({g, input("o", "odometry")});
-  t["initialization"]["mode"] = "gps";
-  const LocalizerParams p = loadLocalizerParams(t, nullptr);
-  ASSERT_EQ(p.inputs.size(), 3u);
-  const InputParams& v = p.inputs[2];
-  EXPECT_EQ(v.type, InputType::kGpsVelocity);
-  EXPECT_EQ(v.name, "gnss_velocity");
-  EXPECT_EQ(v.filter.name, "gnss_velocity");
-  EXPECT_EQ(v.topic, "gnss/vel");
-  EXPECT_DOUBLE_EQ(v.filter.gate_probability, 0.99);
-  EXPECT_TRUE(v.use_vertical_velocity);
-  XmlRpcValue clash = tree({g, input("gnss_velocity", "odometry")});
-  clash["initialization"]["mode"] = "gps";
-  EXPECT_NE(errorOf(clash).find("already an input's name"), std::string::npos);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "dkff_localization/ros/parameters.h"
 
@@ -159,6 +160,80 @@ TEST(Parameters, GpsOriginIsOptional) {
   const LocalizerParams p = loadLocalizerParams(tree, nullptr);
   EXPECT_EQ(p.gps_origin.projection, "utm");
   EXPECT_DOUBLE_EQ(p.gps_origin.latitude_deg, 49.0);
+}
+
+/// A tree of `inputs` that starts at a configured pose.
+XmlRpcValue tree(const std::vector<XmlRpcValue>& inputs, const std::string& model = "3d") {
+  XmlRpcValue t;
+  t["model"] = model;
+  t["initialization"]["mode"] = "pose";
+  t["inputs"].setSize(static_cast<int>(inputs.size()));
+  for (std::size_t i = 0; i < inputs.size(); ++i) t["inputs"][static_cast<int>(i)] = inputs[i];
+  return t;
+}
+
+TEST(InputTypeParameters, DefaultsIn3dAnd2d) {
+  const LocalizerParams p3 =
+      loadLocalizerParams(tree({input("p", "pose", "p"), input("t", "twist", "t")}), nullptr);
+  const InputParams& pose = p3.inputs[0];
+  EXPECT_EQ(pose.type, InputType::kPose);
+  EXPECT_TRUE(pose.use_x && pose.use_y && pose.use_z && pose.use_yaw && pose.use_pitch);
+  EXPECT_FALSE(pose.differential);
+  EXPECT_EQ(p3.inputs[1].type, InputType::kTwist);
+  EXPECT_TRUE(p3.inputs[1].use_speed && p3.inputs[1].use_yaw_rate && !p3.inputs[1].use_lateral_velocity);
+  const LocalizerParams p2 = loadLocalizerParams(tree({input("p", "pose", "p")}, "2d"), nullptr);
+  EXPECT_FALSE(p2.inputs[0].use_z || p2.inputs[0].use_pitch);
+  EXPECT_STREQ(inputTypeName(InputType::kGnssHeading), "gnss_heading");
+}
+
+TEST(InputTypeParameters, BadValuesNameTheKey) {
+  XmlRpcValue z2d = input("p", "pose", "p");
+  z2d["use_z"] = true;
+  EXPECT_NE(errorOf(tree({z2d}, "2d")).find("~inputs[0].use_z"), std::string::npos);
+  XmlRpcValue none = input("p", "pose", "p");
+  none["use_x"] = none["use_y"] = none["use_z"] = none["use_yaw"] = none["use_pitch"] = false;
+  EXPECT_NE(errorOf(tree({none})).find("~inputs[0].use_x"), std::string::npos);
+  XmlRpcValue degrees = input("h", "gnss_heading", "h");
+  degrees["yaw_offset"] = 90.0;
+  EXPECT_NE(errorOf(tree({degrees})).find("~inputs[0].yaw_offset"), std::string::npos);
+  XmlRpcValue pitch2d = input("i", "imu", "i");
+  pitch2d["use_pitch_rate"] = false;
+  pitch2d["use_orientation_pitch"] = true;
+  EXPECT_NE(errorOf(tree({pitch2d}, "2d")).find("use_orientation_pitch"), std::string::npos);
+  XmlRpcValue twist = input("t", "twist", "t");
+  twist["use_speed"] = twist["use_yaw_rate"] = false;
+  EXPECT_NE(errorOf(tree({twist})).find("a twist input"), std::string::npos);
+}
+
+TEST(InputTypeParameters, ImuMayUseTheOrientationAlone) {
+  XmlRpcValue i = input("i", "imu", "i");
+  i["use_yaw_rate"] = i["use_pitch_rate"] = false;
+  EXPECT_NE(errorOf(tree({i})), "");
+  i["use_orientation_yaw"] = true;
+  i["yaw_offset"] = 0.05;
+  const LocalizerParams p = loadLocalizerParams(tree({i}), nullptr);
+  EXPECT_TRUE(p.inputs[0].use_orientation_yaw);
+  EXPECT_DOUBLE_EQ(p.inputs[0].yaw_offset_rad, 0.05);
+}
+
+TEST(InputTypeParameters, GpsVelocityTopicAddsAVelocityInput) {
+  XmlRpcValue g = input("gnss", "gps", "gnss/fix");
+  g["velocity_topic"] = "gnss/vel";
+  g["gate_probability"] = 0.99;
+  XmlRpcValue t = tree({g, input("o", "odometry", "o")});
+  t["initialization"]["mode"] = "gps";
+  const LocalizerParams p = loadLocalizerParams(t, nullptr);
+  ASSERT_EQ(p.inputs.size(), 3u);
+  const InputParams& v = p.inputs[2];
+  EXPECT_EQ(v.type, InputType::kGpsVelocity);
+  EXPECT_EQ(v.name, "gnss_velocity");
+  EXPECT_EQ(v.filter.name, "gnss_velocity");
+  EXPECT_EQ(v.topic, "gnss/vel");
+  EXPECT_DOUBLE_EQ(v.filter.gate_probability, 0.99);
+  EXPECT_TRUE(v.use_vertical_velocity);
+  XmlRpcValue clash = tree({g, input("gnss_velocity", "odometry", "o")});
+  clash["initialization"]["mode"] = "gps";
+  EXPECT_NE(errorOf(clash).find("already an input's name"), std::string::npos);
 }
 
 }  // namespace
