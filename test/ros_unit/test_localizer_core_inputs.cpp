@@ -1,0 +1,101 @@
+// LocalizerCore with the gps velocity_topic and a gnss_heading input: the velocity gets a local filter of its
+// own, both steer the estimate, and a bad velocity message is counted without touching it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "dkff_localization/ros/localizer_core.h"
+
+namespace dkff_localization {
+namespace {
+
+class LocalizerCoreInputsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    XmlRpc::XmlRpcValue tree;
+    tree["model"] = "3d";
+    tree["gps_origin"]["projection"] = "local_cartesian";
+    tree["gps_origin"]["latitude"] = 49.0;
+    tree["gps_origin"]["longitude"] = 8.4;
+    tree["initialization"]["mode"] = "pose";
+    tree["initialization"]["yaw_stddev"] = 1.0;  // the heading is 0.7 rad from the configured 0
+    tree["inputs"].setSize(2);
+    tree["inputs"][0]["name"] = "gnss";
+    tree["inputs"][0]["type"] = "gps";
+    tree["inputs"][0]["topic"] = "gnss/fix";
+    tree["inputs"][0]["velocity_topic"] = "gnss/vel";
+    tree["inputs"][1]["name"] = "heading";
+    tree["inputs"][1]["type"] = "gnss_heading";
+    tree["inputs"][1]["topic"] = "gnss/heading";
+    auto tf = std::make_shared<tf2::BufferCore>();
+    geometry_msgs::TransformStamped t;
+    t.header.frame_id = "base_link";
+    t.child_frame_id = "gps";
+    t.transform.translation.x = 1.0, t.transform.translation.z = 1.8;
+    t.transform.rotation.w = 1.0;
+    tf->setTransform(t, "test", true);
+    core_ = std::make_unique<LocalizerCore>(loadLocalizerParams(tree, nullptr), tf);
+  }
+
+  static geometry_msgs::TwistWithCovarianceStamped velocity(double t_s, double east, double north) {
+    geometry_msgs::TwistWithCovarianceStamped m;
+    m.header.stamp.fromSec(t_s);
+    m.header.frame_id = "gps";
+    m.twist.twist.linear.x = east, m.twist.twist.linear.y = north;
+    m.twist.covariance[0] = m.twist.covariance[7] = m.twist.covariance[14] = 0.01;
+    return m;
+  }
+
+  static sensor_msgs::Imu heading(double t_s, double yaw) {
+    sensor_msgs::Imu m;
+    m.header.stamp.fromSec(t_s);
+    m.header.frame_id = "gps";
+    m.orientation.z = std::sin(yaw / 2), m.orientation.w = std::cos(yaw / 2);
+    m.orientation_covariance = {1.0, 0, 0, 0, 1.0, 0, 0, 0, 1e-4};
+    m.angular_velocity_covariance[0] = m.linear_acceleration_covariance[0] = -1.0;
+    return m;
+  }
+
+  std::unique_ptr<LocalizerCore> core_;
+};
+
+TEST_F(LocalizerCoreInputsTest, VelocityAndHeadingSteerTheEstimate) {
+  ASSERT_EQ(core_->numInputs(), 3u);  // gnss, heading, and gnss_velocity from velocity_topic
+  const LocalFilterStatusArray names = core_->filterStatus(ros::Time(1.0));
+  EXPECT_EQ(names.filters[2].name, "gnss_velocity");
+  EXPECT_EQ(names.filters[2].type, "gps_velocity");
+  const double yaw = 0.7, speed = 5.0;
+  for (int k = 0; k < 30; ++k) {
+    const double t = 1.0 + 0.1 * k;
+    core_->addGnssHeading(1, heading(t, yaw), t);
+    core_->addGpsVelocity(2, velocity(t + 0.05, speed * std::cos(yaw), speed * std::sin(yaw)), t + 0.05);
+    core_->update(t + 0.06);
+  }
+  core::Vector x;
+  core::Matrix P;
+  ASSERT_TRUE(core_->estimate(4.0, x, P));
+  const core::StateIndex& idx = core_->stateIndex();
+  EXPECT_NEAR(x(idx.yaw), yaw, 0.02);
+  EXPECT_NEAR(x(idx.vx), speed * std::cos(yaw), 0.2);
+  EXPECT_NEAR(x(idx.vy), speed * std::sin(yaw), 0.2);
+  EXPECT_GT(core_->filterStats(2).used, 20u);
+  EXPECT_GT(core_->filterStats(1).used, 20u);
+
+  auto absent = velocity(4.5, 0.0, 0.0);
+  absent.twist.covariance[0] = -1.0;
+  core_->addGpsVelocity(2, absent, 4.5);
+  core_->update(4.6);
+  EXPECT_EQ(core_->inputStats(2).invalid, 1u);
+  EXPECT_EQ(core_->inputStats(1).invalid, 0u);
+  ASSERT_TRUE(core_->estimate(4.6, x, P));
+  EXPECT_NEAR(x(idx.vx), speed * std::cos(yaw), 0.3);  // the rejected zero velocity never reached it
+}
+
+}  // namespace
+}  // namespace dkff_localization
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
