@@ -137,6 +137,9 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       loadGpsVelocityParams(r, p);
       break;
     case InputType::kOdometry:
+      loadTwistInputParams(r, p);
+      loadCalibrationParams(r, p);
+      break;
     case InputType::kTwist:
       loadTwistInputParams(r, p);
       break;
@@ -159,6 +162,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.pitch_rate_variance = r.getPositive("pitch_rate_variance", p.pitch_rate_variance);
       p.accel_variance = r.getPositive("accel_variance", p.accel_variance);
       p.unmodelled_accel_variance = r.getNonNegative("unmodelled_accel_variance", p.unmodelled_accel_variance);
+      loadCalibrationParams(r, p);
       break;
     case InputType::kPose:
       loadPoseInputParams(r, model_3d, p);
@@ -258,6 +262,9 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   const ParamReader seeds = r.child("time_offset_seeds");
   applyTimeOffsetSeeds(seeds, p.inputs);
   collect(seeds);
+  const ParamReader calibration_seeds = r.child("calibration_seeds");
+  applyCalibrationSeeds(calibration_seeds, p.inputs);
+  collect(calibration_seeds);
   p.time_offsets_file = r.getString("time_offsets_file", p.time_offsets_file);
 
   const std::string& imu_name = p.initialization.heading_from_imu;
