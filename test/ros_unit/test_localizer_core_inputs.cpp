@@ -1,5 +1,6 @@
-// LocalizerCore with the gps velocity_topic and a gnss_heading input: the velocity gets a local filter of its
-// own, both steer the estimate, and a bad velocity message is counted without touching it.
+// LocalizerCore with the gps velocity_topic and a gnss_heading input (the velocity gets a local filter of its
+// own, both steer the estimate, a bad velocity message is counted without touching it), and an IMU's
+// orientation next to its estimated gyro bias.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -90,6 +91,44 @@ TEST_F(LocalizerCoreInputsTest, VelocityAndHeadingSteerTheEstimate) {
   EXPECT_EQ(core_->inputStats(1).invalid, 0u);
   ASSERT_TRUE(core_->estimate(4.6, x, P));
   EXPECT_NEAR(x(idx.vx), speed * std::cos(yaw), 0.3);  // the rejected zero velocity never reached it
+}
+
+TEST(LocalizerCoreImuOrientation, TheOrientationHoldsTheYawWhileTheGyroBiasIsEstimated) {
+  XmlRpc::XmlRpcValue tree;
+  tree["model"] = "3d";
+  tree["initialization"]["mode"] = "pose";
+  tree["inputs"].setSize(1);
+  tree["inputs"][0]["name"] = "imu";
+  tree["inputs"][0]["type"] = "imu";
+  tree["inputs"][0]["topic"] = "imu/data";
+  tree["inputs"][0]["use_pitch_rate"] = false;
+  tree["inputs"][0]["use_orientation_yaw"] = true;
+  tree["inputs"][0]["estimate_gyro_bias"] = true;
+  auto tf = std::make_shared<tf2::BufferCore>();
+  LocalizerCore core(loadLocalizerParams(tree, nullptr), tf);
+  // Standing still with a gyro that reads 0.02 rad/s: the orientation says the heading does not change.
+  const double bias = 0.02, yaw = 0.3;
+  for (int k = 0; k < 400; ++k) {
+    const double t = 1.0 + 0.05 * k;
+    sensor_msgs::Imu m;
+    m.header.stamp.fromSec(t);
+    m.header.frame_id = "base_link";
+    m.orientation.z = std::sin(yaw / 2), m.orientation.w = std::cos(yaw / 2);
+    m.orientation_covariance = {1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4};
+    m.angular_velocity.z = bias;
+    m.angular_velocity_covariance = {1e-6, 0, 0, 0, 1e-6, 0, 0, 0, 1e-6};
+    m.linear_acceleration_covariance[0] = -1.0;
+    core.addImu(0, m, t);
+    core.update(t + 0.01);
+  }
+  core::Vector x;
+  core::Matrix P;
+  ASSERT_TRUE(core.estimate(21.0, x, P));
+  EXPECT_NEAR(x(core.stateIndex().yaw), yaw, 0.01);
+  EXPECT_NEAR(x(core.stateIndex().yaw_rate), 0.0, 0.005);
+  double b = 0.0, b_stddev = 0.0;
+  ASSERT_TRUE(core.calibration(0, b, b_stddev));
+  EXPECT_NEAR(b, bias, 0.005);
 }
 
 }  // namespace
