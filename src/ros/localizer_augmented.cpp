@@ -3,6 +3,7 @@
 // vehicle states in input order.
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "dkff_localization/ros/localizer_core.h"
 
@@ -33,6 +34,8 @@ std::shared_ptr<const core::AugmentedMotionModel> LocalizerCore::makeAugmentedMo
 
 void LocalizerCore::wrapForAugmentedState(const InputSlot& slot, core::Measurement& m) const {
   if (!time_offsets_) return;
+  // An imu input's orientation (imu_orientation_input.cpp) is a measurement of its own: no bias on it.
+  const bool imu_rates = !m.candidates.empty() && std::string(m.candidates.front()->name()) == "imu";
   core::wrapForTimeOffsets(m, time_offsets_, slot.offset_state);
   if (slot.calibration_state < 0) return;
   const InputParams& p = slot.params;
@@ -50,7 +53,7 @@ void LocalizerCore::wrapForAugmentedState(const InputSlot& slot, core::Measureme
   if (p.type == InputType::kOdometry && p.estimate_scale) {
     if (p.use_speed) rows |= 1u;
     if (p.use_lateral_velocity) rows |= 1u << ((p.use_speed ? 1 : 0) + (p.use_yaw_rate ? 1 : 0));
-  } else if (p.type == InputType::kImu && p.estimate_gyro_bias && p.use_yaw_rate) {
+  } else if (p.type == InputType::kImu && p.estimate_gyro_bias && p.use_yaw_rate && imu_rates) {
     kind = core::CalibrationKind::kBias;
     rows = 1u;
   }
