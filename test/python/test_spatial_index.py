@@ -92,3 +92,12 @@ def test_empty_map_and_bad_queries():
             full.query(centre, radius)
     with pytest.raises(ValueError):
         SpatialIndex(HdMapData(), 0.0)
+
+
+@pytest.mark.parametrize("radius", [1e21, 1e30, 1e300, float(np.finfo(float).max)])
+def test_huge_radii_return_the_whole_map(radius):
+    # The cell range of such a radius does not fit an int64: it is clipped to the grid before the cast.
+    hd_map = random_map(np.random.default_rng(6))
+    polys, lms = SpatialIndex(hd_map).query((10.0, -20.0), radius)
+    assert polys.tolist() == list(range(len(hd_map.polylines)))
+    assert lms.tolist() == list(range(len(hd_map.landmarks)))

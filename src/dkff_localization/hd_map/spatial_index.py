@@ -123,8 +123,13 @@ class SpatialIndex:
         if len(self._keys) == 0:
             return empty, empty
         cell = self.cell_size_m
-        c0, r0 = np.floor((np.array([cx - r, cy - r]) - _PAD_M - self._origin) / cell).astype(np.int64)
-        c1, r1 = np.floor((np.array([cx + r, cy + r]) + _PAD_M - self._origin) / cell).astype(np.int64)
+        # Clipped to the grid while still floats: a radius of 1e21 m or more would overflow the int64 cast
+        # (to a negative cell index, i.e. an empty region).
+        limit = np.array([self._n_cols, self._n_rows], dtype=float)
+        lo = np.clip(np.floor((np.array([cx - r, cy - r]) - _PAD_M - self._origin) / cell), -1.0, limit)
+        hi = np.clip(np.floor((np.array([cx + r, cy + r]) + _PAD_M - self._origin) / cell), -1.0, limit)
+        c0, r0 = lo.astype(np.int64)
+        c1, r1 = hi.astype(np.int64)
         c0, c1 = max(c0, 0), min(c1, self._n_cols - 1)
         r0, r1 = max(r0, 0), min(r1, self._n_rows - 1)
         if c0 > c1 or r0 > r1:
