@@ -12,3 +12,6 @@ float64 consistency            # local-vs-master chi-square statistic of the las
 bool excluded                  # true while fault exclusion keeps this filter out of the fusion
 float64 time_offset            # [s] applied time offset (fixed or estimated)
 float64 time_offset_stddev     # [s] standard deviation of an online estimated offset; 0 when fixed
+uint64 dropped_duplicate       # messages dropped as exact copies (stamp and content) of one within the window
+uint64 waiting                 # map-relative measurements held back: the estimate too uncertain to associate them
+uint64 reinitializations       # gps: re-initializations of the filter from this input's track

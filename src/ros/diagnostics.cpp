@@ -33,6 +33,10 @@ void fillInputDiagnostics(const LocalizerCore& core, std::size_t input, double n
   stat.add("dropped as late", f.dropped_late);
   stat.add("skipped (map, CameraInfo, estimate or origin missing)", s.not_ready);
   stat.add("delayed for TF", s.delayed);
+  stat.add("dropped as duplicate", s.dropped_duplicate);
+  stat.add("dropped as too large (robustness/max_array_size)", s.too_large);
+  stat.add("waiting for association (estimate too uncertain)", s.waiting);
+  if (p.type == InputType::kGps) stat.add("re-initializations from this input", s.reinitializations);
   stat.add("NIS average per dof", f.nis_average);
   stat.add("excluded", f.excluded ? "true" : "false");
   double offset_s = 0.0, offset_stddev_s = 0.0;
@@ -51,7 +55,20 @@ void fillFilterDiagnostics(const LocalizerCore& core, double now_s,
     return;
   }
   const auto& idx = core.stateIndex();
-  stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
+  // A re-initialization means the estimate was wrong for a while: an ERROR for one diagnostics window.
+  const double since_reinit_s = now_s - core.lastReinitializationS();
+  const double extrapolated_s = now_s - core.filterTime();
+  if (core.lastReinitializationS() >= 0.0 && since_reinit_s >= 0.0 && since_reinit_s < core.params().diagnostics_window_s) {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
+                 "re-initialized from GPS: the estimate was inconsistent with GPS");
+  } else if (extrapolated_s > core.params().time_jump_threshold_s) {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::WARN, "extrapolated " + std::to_string(extrapolated_s) +
+                                                              " s beyond the newest measurement");
+  } else {
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "tracking");
+  }
+  stat.add("re-initializations from GPS", core.reinitializations());
+  stat.add("extrapolated beyond the newest measurement [s]", extrapolated_s);
   stat.add("model", core.params().model);
   stat.add("vehicle profile", core.params().carProfile() ? "car" : "skid");
   stat.add("x [m]", x(idx.x));

@@ -9,8 +9,12 @@
 namespace dkff_localization {
 
 bool GeodeticOrigin::operator==(const GeodeticOrigin& o) const {
-  return projection == o.projection && latitude_deg == o.latitude_deg && longitude_deg == o.longitude_deg &&
-         altitude_m == o.altitude_m;
+  // 1e-9 deg is about 0.1 mm: a map republished through a float conversion is the same origin (an exact
+  // comparison reset the filter for a difference of 1e-12 deg).
+  constexpr double kDegTolerance = 1e-9, kAltitudeToleranceM = 1e-4;
+  return projection == o.projection && std::abs(latitude_deg - o.latitude_deg) <= kDegTolerance &&
+         std::abs(longitude_deg - o.longitude_deg) <= kDegTolerance &&
+         std::abs(altitude_m - o.altitude_m) <= kAltitudeToleranceM;
 }
 
 namespace {

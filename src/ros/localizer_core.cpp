@@ -1,7 +1,6 @@
 #include "dkff_localization/ros/localizer_core.h"
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -44,11 +43,17 @@ LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<cons
       dkff_(std::make_unique<core::Dkff>(
           time_offsets_ ? std::shared_ptr<const core::MotionModel>(time_offsets_) : makeModel(params), params.dkff)),
       initializer_(params.initialization,
-                   time_offsets_ ? time_offsets_->base().index() : dkff_->motionModel().index()) {
+                   time_offsets_ ? time_offsets_->base().index() : dkff_->motionModel().index()),
+      throttle_(params.inputs.size(), kWarnPeriodS) {
   if (!tf_) throw std::invalid_argument("LocalizerCore needs a tf2 buffer");
   for (const auto& in : params_.inputs) {
     InputSlot slot;
     slot.params = in;
+    // Duplicates are looked for over twice the out-of-order window (older copies are dropped as late).
+    slot.duplicates = DuplicateFilter(std::max(2.0 * params_.dkff.out_of_order_window_s, 1.0));
+    if (in.type == InputType::kGps) {
+      slot.reinit.emplace(params_.initialization, initializer_.stateIndex(), params_.robustness.reinitialize_after_s);
+    }
     // centralized: one local filter for every input, i.e. a centralized EKF (docs/EVALUATION.md).
     const bool shared = params_.centralized && !inputs_.empty();
     slot.filter_id = shared ? inputs_.front().filter_id : dkff_->addLocalFilter(in.filter);
@@ -81,24 +86,8 @@ void LocalizerCore::log(LogLevel level, const std::string& text) const {
   if (log_) log_(level, text);
 }
 
-void LocalizerCore::warn(const InputSlot& slot, const std::string& problem, double now_s) {
-  // Throttled per input and kind of problem: the numbers in a text (stamps, ids, counts) make no new kind, or a
-  // stream of late or mismatched messages would warn once per message.
-  std::string key = slot.params.name + "|";
-  for (std::size_t i = 0; i < problem.size(); ++i) {
-    if (!std::isdigit(static_cast<unsigned char>(problem[i]))) {
-      key += problem[i];
-      continue;
-    }
-    key += '#';  // a number: digits with its point and exponent
-    while (i + 1 < problem.size() && (std::isdigit(static_cast<unsigned char>(problem[i + 1])) ||
-                                      std::string(".eE+-").find(problem[i + 1]) != std::string::npos)) {
-      ++i;
-    }
-  }
-  auto it = last_warning_s_.find(key);
-  if (it != last_warning_s_.end() && now_s - it->second < kWarnPeriodS && now_s >= it->second) return;
-  last_warning_s_[key] = now_s;
+void LocalizerCore::warn(const InputSlot& slot, WarnKind kind, const std::string& problem, double now_s) {
+  if (!throttle_.allow(static_cast<std::size_t>(&slot - inputs_.data()), kind, now_s)) return;
   log(LogLevel::kWarn, "input '" + slot.params.name + "' (" + slot.params.topic + "): " + problem);
 }
 
@@ -128,7 +117,7 @@ void LocalizerCore::received(InputSlot& slot, double stamp_s, double now_s) {
   }
 }
 
-std::string LocalizerCore::stampProblem(InputSlot& slot, double stamp_s, double now_s) const {
+std::string LocalizerCore::stampProblem(double stamp_s, double now_s) const {
   // A stamp far ahead of the clock (a sensor with a wrong clock) would wait in the filter's queue forever;
   // now_s = 0: no clock yet (use_sim_time before /clock), nothing to compare with.
   if (now_s > 0.0 && stamp_s > now_s + params_.time_jump_threshold_s) {
@@ -136,12 +125,35 @@ std::string LocalizerCore::stampProblem(InputSlot& slot, double stamp_s, double 
     s << "stamp " << stamp_s - now_s << " s ahead of the clock (more than time_jump_threshold)";
     return s.str();
   }
-  // The same message twice would be fused twice (an overconfident estimate).
-  auto& recent = slot.recent_stamps_s;
-  if (std::find(recent.begin(), recent.end(), stamp_s) != recent.end()) return "duplicate of a recent stamp";
-  recent.push_back(stamp_s);
-  if (recent.size() > 16) recent.pop_front();
   return std::string();
+}
+
+template <class Msg>
+bool LocalizerCore::admit(InputSlot& slot, const Msg& msg, double now_s) {
+  const std::size_t n = arraySize(msg);
+  std::string problem = sensorFrameProblem(msg.header.frame_id, params_);
+  if (n > static_cast<std::size_t>(params_.robustness.max_array_size)) {
+    // Dropped whole, before any copy or conversion: a huge array would block the callback and the memory.
+    ++slot.stats.too_large;
+    problem = std::to_string(n) + " elements, more than robustness/max_array_size = " +
+              std::to_string(params_.robustness.max_array_size);
+    ++slot.stats.invalid, slot.stats.last_problem = problem;
+    warn(slot, WarnKind::kTooLarge, "message dropped: " + problem, now_s);
+    return false;
+  }
+  if (!problem.empty()) {
+    ++slot.stats.invalid, slot.stats.last_problem = problem;
+    warn(slot, WarnKind::kRejected, "message rejected: " + problem, now_s);
+    return false;
+  }
+  // The same message twice would be fused twice (an overconfident estimate without a sign).
+  if (slot.duplicates.seenBefore(msg.header.stamp.toSec(), messageHash(msg))) {
+    ++slot.stats.dropped_duplicate;
+    slot.stats.last_problem = "duplicate of a message within the out-of-order window";
+    warn(slot, WarnKind::kDuplicate, "message dropped: " + slot.stats.last_problem, now_s);
+    return false;
+  }
+  return true;
 }
 
 template <class Msg, class Fn>
@@ -149,7 +161,8 @@ void LocalizerCore::submitMessage(std::size_t input, const Msg& msg, double now_
   InputSlot& slot = inputs_.at(input);
   const double stamp_s = msg.header.stamp.toSec();
   received(slot, stamp_s, now_s);
-  const std::string stamp_problem = stampProblem(slot, stamp_s, now_s);
+  if (!admit(slot, msg, now_s)) return;
+  const std::string stamp_problem = stampProblem(stamp_s, now_s);
   if (!stamp_problem.empty()) {
     apply(input, Conversion::invalid(stamp_problem), now_s);
     return;
@@ -171,18 +184,18 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     case Conversion::Status::kInvalid:
       ++slot.stats.invalid;
       slot.stats.last_problem = c.problem;
-      warn(slot, "message rejected: " + c.problem, now_s);
+      warn(slot, WarnKind::kRejected, "message rejected: " + c.problem, now_s);
       return;
     case Conversion::Status::kWaitForTransform:
       ++slot.stats.invalid;
       slot.stats.last_problem = "no transform: " + c.problem;
-      warn(slot, "message dropped, transform unavailable for " + std::to_string(params_.transform_timeout_s) +
+      warn(slot, WarnKind::kNoTransform, "message dropped, transform unavailable for " + std::to_string(params_.transform_timeout_s) +
                      " s: " + c.problem, now_s);
       return;
     case Conversion::Status::kNotReady:
       ++slot.stats.not_ready;
       slot.stats.last_problem = c.problem;
-      warn(slot, "waiting: " + c.problem, now_s);
+      warn(slot, WarnKind::kWaiting, "waiting: " + c.problem, now_s);
       return;
     case Conversion::Status::kOk:
       break;
@@ -190,24 +203,30 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
   if (c.rejected_items > 0) {
     slot.stats.invalid += c.rejected_items;
     slot.stats.last_problem = c.problem;
-    warn(slot, std::to_string(c.rejected_items) + " item(s) rejected: " + c.problem, now_s);
+    warn(slot, WarnKind::kItemsRejected, std::to_string(c.rejected_items) + " item(s) rejected: " + c.problem, now_s);
   }
   if (c.measurements.empty()) return;
   // The fixed time offset applies before ordering: the measurement describes the vehicle at stamp + offset.
   const double t_s = c.stamp_s + slot.params.time_offset_s;
   if (!initialized() && params_.initialization.mode == "pose") maybeInitializeAtPose(t_s);
+  if (auto w = yawRateOf(slot.params, c.measurements.front()); w && initialized()) {
+    for (auto& other : inputs_) {
+      if (other.reinit) other.reinit->addYawRate(t_s, *w);
+    }
+  }
   if (!initialized()) {
     // The GPS track's heading is that of its middle: the measured yaw rate carries it to the track's end.
     if (auto w = yawRateOf(slot.params, c.measurements.front())) initializer_.addYawRate(t_s, *w);
     return;
   }
+  holdUnassociable(slot, c, now_s);
   for (auto& m : c.measurements) {
     if (time_offsets_) core::wrapForTimeOffsets(m, time_offsets_, slot.offset_state);
     if (!dkff_->addMeasurement(slot.filter_id, t_s, std::move(m))) {
       std::ostringstream s;
       s << "measurement dropped by the filter (time " << t_s << " s, filter time " << dkff_->time()
         << " s: older than out_of_order_window, or invalid)";
-      warn(slot, s.str(), now_s);
+      warn(slot, WarnKind::kDroppedByFilter, s.str(), now_s);
     }
   }
 }
@@ -220,64 +239,13 @@ std::optional<double> LocalizerCore::yawRateOf(const InputParams& p, const core:
   return std::nullopt;
 }
 
-void LocalizerCore::maybeInitializeAtPose(double stamp_s) {
-  if (auto s = initializer_.atConfiguredPose(stamp_s)) initialize(*s, "at the configured initialization.pose");
-}
-
-void LocalizerCore::initialize(const InitialState& s, const std::string& how) {
-  if (!s.x.allFinite() || !s.P.allFinite()) {
-    log(LogLevel::kError, "initial state is not finite; not initializing");
-    return;
-  }
-  if (time_offsets_) {
-    // The online offsets start at their priors, uncorrelated with the vehicle state.
-    core::Vector x;
-    core::Matrix P;
-    time_offsets_->augment(s.x, s.P, x, P);
-    dkff_->initialize(s.stamp_s, x, P);
-  } else {
-    dkff_->initialize(s.stamp_s, s.x, s.P);
-  }
-  const auto& idx = stateIndex();
-  std::ostringstream msg;
-  msg << "initialized " << how << " at t = " << s.stamp_s << " s: x = " << s.x(idx.x) << ", y = " << s.x(idx.y)
-      << ", yaw = " << s.x(idx.yaw) << " rad";
-  log(LogLevel::kInfo, msg.str());
-}
-
-void LocalizerCore::applyRoadSurface(InitialState& s) const {
-  const InitializationParams& ip = params_.initialization;
-  const core::StateIndex& idx = time_offsets_ ? time_offsets_->base().index() : dkff_->motionModel().index();
-  const MapSnapshotConstPtr map = map_cache_.get();
-  if (!ip.road_from_map || idx.z < 0 || !map) return;
-  RoadSurfaceQuery q;
-  q.position_m = core::Vector3(s.x(idx.x), s.x(idx.y), s.x(idx.z));
-  q.z_tolerance_m = 3.0 * std::sqrt(std::max(s.P(idx.z, idx.z), 0.0)) + 1.0;
-  q.yaw_rad = s.x(idx.yaw);
-  q.radius_m = ip.road_radius_m;
-  q.types = ip.road_polyline_types;
-  const auto road = roadSurfaceAt(*map, q);
-  if (!road) return;
-  // base_link is on the ground: the road height is its height, independent of the GPS fix.
-  auto replace = [&s](int i, double value, double variance) {
-    s.x(i) = value;
-    s.P.row(i).setZero();
-    s.P.col(i).setZero();
-    s.P(i, i) = variance;
-  };
-  replace(idx.z, road->z_m, road->z_variance_m2);
-  if (road->has_alpha && idx.alpha >= 0) {
-    replace(idx.alpha, road->alpha_rad, road->alpha_variance_rad2);
-    if (idx.vz >= 0) s.x(idx.vz) = std::hypot(s.x(idx.vx), s.x(idx.vy)) * std::tan(road->alpha_rad);
-  }
-  std::ostringstream msg;
-  msg << "road surface from " << road->polylines << " map polyline(s): z = " << road->z_m << " m, "
-      << (road->has_alpha ? "climb angle = " + std::to_string(road->alpha_rad) + " rad" : "no grade");
-  log(LogLevel::kInfo, msg.str());
-}
-
 void LocalizerCore::addGps(std::size_t input, const sensor_msgs::NavSatFix& msg, double now_s) {
-  submitMessage(input, msg, now_s, [this](const sensor_msgs::NavSatFix& m, const InputContext& ctx) {
+  Reinitializer* reinit = inputs_.at(input).reinit ? &*inputs_.at(input).reinit : nullptr;
+  submitMessage(input, msg, now_s, [this, reinit](const sensor_msgs::NavSatFix& m, const InputContext& ctx) {
+    GpsFixInMap track_fix;  // every fix feeds the track a re-initialization would start from
+    if (reinit && initialized() && gpsFixToMap(m, ctx, track_fix).status == Conversion::Status::kOk) {
+      reinit->addFix(m.header.stamp.toSec(), track_fix);
+    }
     if (initialized() || params_.initialization.mode != "gps") return convertGps(m, ctx);
     // Not initialized yet: the fix feeds the initializer (and is not fused a second time).
     GpsFixInMap fix;
@@ -340,7 +308,7 @@ void LocalizerCore::addCameraInfo(std::size_t input, const sensor_msgs::CameraIn
   if (!k) {
     ++slot.stats.invalid;
     slot.stats.last_problem = "camera_info: " + problem;
-    warn(slot, "CameraInfo rejected: " + problem, last_now_s_);
+    warn(slot, WarnKind::kCameraInfo, "CameraInfo rejected: " + problem, last_now_s_);
     return;
   }
   slot.intrinsics = k;
@@ -373,26 +341,6 @@ void LocalizerCore::setMap(const HdMap& msg, const core::Vector3& region_center_
   map_cache_.set(snapshot, region_center_m);
 }
 
-bool LocalizerCore::setPose(const geometry_msgs::PoseWithCovarianceStamped& msg, std::string* problem) {
-  const std::string frame = normalizeFrame(msg.header.frame_id);
-  if (!frame.empty() && frame != params_.map_frame) {
-    if (problem) *problem = "pose frame '" + frame + "' is not the map frame '" + params_.map_frame + "'";
-    return false;
-  }
-  const double stamp_s = msg.header.stamp.isZero() ? std::max(last_now_s_, 0.0) : msg.header.stamp.toSec();
-  auto s = initializer_.fromPose(stamp_s, msg.pose, problem);
-  if (!s) return false;
-  initialize(*s, "from a pose request");
-  return true;
-}
-
-void LocalizerCore::reset(const std::string& why) {
-  dkff_->reset();
-  initializer_.reset();
-  for (auto& slot : inputs_) slot.pending.clear(), slot.recent_stamps_s.clear();
-  log(LogLevel::kWarn, "reset: " + why);
-}
-
 void LocalizerCore::update(double now_s) {
   if (last_now_s_ >= 0.0 && now_s < last_now_s_ - params_.time_jump_threshold_s) {
     std::ostringstream s;
@@ -423,7 +371,9 @@ void LocalizerCore::update(double now_s) {
   if (!dkff_->state().allFinite() || !dkff_->covariance().allFinite()) {
     log(LogLevel::kError, "the estimate became non-finite");
     reset("non-finite estimate");
+    return;
   }
+  checkReinitialization(now_s);
 }
 
 bool LocalizerCore::estimate(double t_s, core::Vector& x, core::Matrix& P) const {
@@ -475,6 +425,9 @@ LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const
     f.nis_average = s.nis_average;
     f.consistency = s.consistency;
     f.excluded = s.excluded;
+    f.dropped_duplicate = slot.stats.dropped_duplicate;
+    f.waiting = slot.stats.waiting;
+    f.reinitializations = slot.stats.reinitializations;
     timeOffset(static_cast<std::size_t>(&slot - inputs_.data()), f.time_offset, f.time_offset_stddev);
     out.filters.push_back(f);
   }

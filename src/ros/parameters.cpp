@@ -228,6 +228,9 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   const ParamReader origin = r.child("gps_origin");
   loadGpsOrigin(origin, p.gps_origin);
   collect(origin);
+  const ParamReader robustness = r.child("robustness");
+  p.robustness = loadRobustnessParams(robustness);
+  collect(robustness);
 
   if (!r.has("inputs")) r.fail("inputs", "required list of inputs is missing (see config/default.yaml)");
   std::set<std::string> names;

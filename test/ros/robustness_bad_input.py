@@ -2,7 +2,7 @@
 """Bad input to the running localizer (issue 7): the simulator drives the demo town under raw/, the relay
 (robustness_relay.py) forwards its messages and replaces some of them by broken ones. For every case: the
 node stays alive and keeps publishing, no NaN/Inf appears in odometry/filtered, the broken messages are
-counted in ~local_filters (rejected_invalid / dropped_late), warnings are throttled, and the estimate stays
+counted in ~local_filters (rejected_invalid / dropped_late / dropped_duplicate), warnings are throttled, and the estimate stays
 within max(1.5 m, 4 sigma) of the ground truth."""
 import copy
 import math
@@ -37,7 +37,7 @@ MUST_REJECT = {
     "camera/camera_info": lambda p: p in ("P[0]", "P[5]", "P[2]", "P[6]"),
 }
 ARRAY_FIELD = {"lidar/landmarks": "detections", "camera/landmarks": "points", "camera/lane_lines": "lines"}
-COUNTED = ("rejected_invalid", "dropped_late")
+COUNTED = ("rejected_invalid", "dropped_late", "dropped_duplicate")
 THROTTLE_WALL_S = 6.0   # the node's warning period (5 s of ROS time) in wall time at rate_factor 1, with margin
 
 

@@ -89,6 +89,7 @@ class Monitor:
                 if f.name == name:
                     return {"used": f.used, "rejected_gate": f.rejected_gate,
                             "rejected_invalid": f.rejected_invalid, "dropped_late": f.dropped_late,
+                            "dropped_duplicate": f.dropped_duplicate, "waiting": f.waiting,
                             "excluded": f.excluded, "last_stamp": f.last_stamp.to_sec(), "nis": f.nis}
         return None
 

@@ -1,5 +1,5 @@
 // LocalizerCore without a roscore on the bad input the robustness rostests found it mishandling (issue 7):
-// stamps far ahead of the clock, duplicated stamps, and a map whose projection is unusable.
+// stamps far ahead of the clock, duplicated messages, and a map whose projection is unusable.
 #include <gtest/gtest.h>
 
 #include <GeographicLib/LocalCartesian.hpp>
@@ -101,7 +101,8 @@ TEST_F(RobustnessCoreTest, DuplicatedStampsAreCountedOnceAndFusedOnce) {
   core_->addOdometry(1, odom(11.0), 11.0);
   core_->addOdometry(1, odom(11.0), 11.0);  // the same message again
   core_->update(11.01);
-  EXPECT_EQ(core_->inputStats(1).invalid, 1u);
+  EXPECT_EQ(core_->inputStats(1).dropped_duplicate, 1u);
+  EXPECT_EQ(core_->inputStats(1).invalid, 0u);
   EXPECT_EQ(core_->filterStats(1).used, used + 1);
   EXPECT_NE(log_.find("duplicate"), std::string::npos);
 }

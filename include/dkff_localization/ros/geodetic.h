@@ -19,6 +19,7 @@ struct GeodeticOrigin {
   double longitude_deg = 0.0;
   double altitude_m = 0.0;
 
+  /// Same projection, latitude and longitude within 1e-9 deg, altitude within 0.1 mm.
   bool operator==(const GeodeticOrigin& o) const;
   bool operator!=(const GeodeticOrigin& o) const { return !(*this == o); }
 };

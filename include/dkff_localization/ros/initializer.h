@@ -49,6 +49,8 @@ class Initializer {
   std::optional<InitialState> fromPose(double stamp_s, const geometry_msgs::PoseWithCovariance& pose,
                                        std::string* problem) const;
 
+  const core::StateIndex& stateIndex() const { return idx_; }
+
   /// The configured initial covariance (diagonal).
   core::Matrix defaultCovariance() const;
 

@@ -22,9 +22,11 @@
 #include "dkff_localization/core/time_offset.h"
 #include "dkff_localization/ros/geodetic.h"
 #include "dkff_localization/ros/initializer.h"
+#include "dkff_localization/ros/input_guard.h"
 #include "dkff_localization/ros/inputs.h"
 #include "dkff_localization/ros/map_cache.h"
 #include "dkff_localization/ros/parameters.h"
+#include "dkff_localization/ros/reinitializer.h"
 
 namespace dkff_localization {
 
@@ -34,6 +36,10 @@ struct InputStats {
   std::uint64_t invalid = 0;           ///< messages or detections rejected by validation, or TF never came
   std::uint64_t not_ready = 0;         ///< skipped: no map / CameraInfo / estimate / GPS origin yet
   std::uint64_t delayed = 0;           ///< waited for a transform
+  std::uint64_t dropped_duplicate = 0;  ///< exact copies (stamp and content) of a message within the window
+  std::uint64_t too_large = 0;         ///< arrays beyond robustness.max_array_size (also counted invalid)
+  std::uint64_t waiting = 0;           ///< map-relative measurements held back: estimate too uncertain to associate
+  std::uint64_t reinitializations = 0;  ///< GPS inputs: re-initializations from this input's track
   std::deque<double> receive_times_s;  ///< receive times inside the diagnostics window (rate)
   double last_stamp_s = 0.0;
   double last_lag_s = 0.0;             ///< receive time - stamp of the last message [s]
@@ -75,6 +81,11 @@ class LocalizerCore {
   bool setPose(const geometry_msgs::PoseWithCovarianceStamped& msg, std::string* problem);
   /// Forgets the estimate; it starts again as configured (initialization.mode).
   void reset(const std::string& why);
+  /// Re-initializations from GPS so far and the time of the last one [s] (-1: none).
+  std::uint64_t reinitializations() const { return reinitializations_; }
+  double lastReinitializationS() const { return last_reinitialization_s_; }
+  /// Filter time [s]: the stamp of the newest measurement processed (-1 before initialization).
+  double filterTime() const;
 
   /// Retries delayed messages, detects a jump back in time (reset), fuses everything up to now_s.
   void update(double now_s);
@@ -104,13 +115,21 @@ class LocalizerCore {
     std::deque<Pending> pending;  ///< waiting for a transform
     InputStats stats;
     int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none
-    std::deque<double> recent_stamps_s;  ///< the last few stamps received (duplicate detection)
+    DuplicateFilter duplicates{0.0};  ///< messages seen within the out-of-order window
+    std::optional<Reinitializer> reinit;  ///< GPS inputs: its track and inconsistency timer
   };
 
   InputContext context(const InputSlot& slot) const;
   void received(InputSlot& slot, double stamp_s, double now_s);
-  /// Why a stamp is unusable (empty when it is fine): ahead of the clock, or a duplicate of a recent one.
-  std::string stampProblem(InputSlot& slot, double stamp_s, double now_s) const;
+  /// Why a stamp is unusable (empty when it is fine): ahead of the clock.
+  std::string stampProblem(double stamp_s, double now_s) const;
+  /// Array size, world frame and duplicate checks before conversion; false when the message is dropped.
+  template <class Msg>
+  bool admit(InputSlot& slot, const Msg& msg, double now_s);
+  /// Drops the map-relative measurements of c that cannot be associated at the estimate (association_guard.h).
+  void holdUnassociable(InputSlot& slot, Conversion& c, double now_s);
+  /// Re-initializes from a GPS track when the estimate has stayed inconsistent with it (reinitializer.h).
+  void checkReinitialization(double now_s);
   /// Converts now or, when a transform is missing, keeps a copy and retries at the next update().
   template <class Msg, class Fn>
   void submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert);
@@ -121,7 +140,7 @@ class LocalizerCore {
   void initialize(const InitialState& s, const std::string& how);
   /// GPS initialization, 3d: height and climb angle from the map's road surface (road_surface.h), if any.
   void applyRoadSurface(InitialState& s) const;
-  void warn(const InputSlot& slot, const std::string& problem, double now_s);
+  void warn(const InputSlot& slot, WarnKind kind, const std::string& problem, double now_s);
   void log(LogLevel level, const std::string& text) const;
 
   LocalizerParams params_;
@@ -136,7 +155,9 @@ class LocalizerCore {
   GeodeticConverter geodetic_;
   MapCache map_cache_;
   double last_now_s_ = -1.0;
-  std::map<std::string, double> last_warning_s_;  ///< throttle per input and problem
+  WarningThrottle throttle_;  ///< per input and kind of problem
+  std::uint64_t reinitializations_ = 0;
+  double last_reinitialization_s_ = -1.0;
 };
 
 }  // namespace dkff_localization

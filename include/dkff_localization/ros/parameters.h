@@ -13,6 +13,7 @@
 #include "dkff_localization/core/time_offset.h"
 #include "dkff_localization/ros/geodetic.h"
 #include "dkff_localization/ros/param_reader.h"
+#include "dkff_localization/ros/robustness_params.h"
 
 namespace dkff_localization {
 
@@ -127,6 +128,7 @@ struct LocalizerParams {
   InitializationParams initialization;
   MapParams map;
   GeodeticOrigin gps_origin;              ///< used when the map gives none; projection empty = not set
+  RobustnessParams robustness;            ///< input bounds, association wait, re-initialization
   std::vector<InputParams> inputs;
 
   bool carProfile() const;                ///< bicycle constraint on (vehicle_profile car, or auto + steering)

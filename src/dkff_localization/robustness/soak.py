@@ -1,6 +1,8 @@
 """Soak recorder: while a (simulated) drive runs, samples the localizer's RSS and CPU time from /proc together
 with the measurements it has processed (~local_filters) and its output lag, then tells whether memory grew
 beyond a bound or the per-measurement CPU or the lag crept up (docs/ROBUSTNESS.md)."""
+import bisect
+import collections
 import json
 import math
 import statistics
@@ -33,8 +35,9 @@ class SoakRecorder:
         self.node = node
         self.lock = threading.Lock()
         self.status = None
-        self.truth = None
+        self.truth = collections.deque(maxlen=2000)   # (stamp [s], x, y): a few seconds of ground truth
         self.estimate = None
+        self.estimates = collections.deque(maxlen=300)   # (stamp [s], x, y, horizontal stddev [m])
         self.non_finite = 0
         self.samples = []
         rospy.Subscriber(node + "/local_filters", LocalFilterStatusArray, self._on_status, queue_size=10)
@@ -47,21 +50,39 @@ class SoakRecorder:
             self.status = msg
 
     def _on_truth(self, msg):
+        p = msg.pose.pose.position
         with self.lock:
-            self.truth = msg
+            self.truth.append((msg.header.stamp.to_sec(), p.x, p.y))
 
     def _on_estimate(self, msg):
         p = msg.pose.pose.position
+        c = msg.pose.covariance
         with self.lock:
             self.estimate = msg
+            self.estimates.append((msg.header.stamp.to_sec(), p.x, p.y, math.sqrt(max(c[0] + c[7], 0.0))))
             if not all(math.isfinite(v) for v in (p.x, p.y, p.z)):
                 self.non_finite += 1
 
-    def _error_m(self):
-        if self.truth is None or self.estimate is None:
-            return float("nan")
-        a, b = self.estimate.pose.pose.position, self.truth.pose.pose.position
-        return math.hypot(a.x - b.x, a.y - b.y)   # stamps differ by < 1/30 s: a few dm at 10 m/s, for trends
+    def _error(self):
+        """(horizontal error [m] against the ground truth interpolated at the estimate's stamp, the estimate's
+        horizontal stddev [m], the estimate's stamp minus the newest ground truth stamp [s]). Comparing the
+        newest message of each instead counts a lagging output as an error of metres (docs/ROBUSTNESS.md)."""
+        nan = float("nan")
+        if not self.truth or not self.estimates:
+            return nan, nan, nan
+        gap = self.estimates[-1][0] - self.truth[-1][0]
+        # The newest estimate the buffered truth covers.
+        stamps = [x[0] for x in self.truth]
+        for t, x, y, stddev in reversed(self.estimates):
+            i = bisect.bisect_left(stamps, t)
+            if i == len(stamps):
+                continue
+            if i == 0:
+                break
+            (t0, x0, y0), (t1, x1, y1) = self.truth[i - 1], self.truth[i]
+            w = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
+            return math.hypot(x - (x0 + w * (x1 - x0)), y - (y0 + w * (y1 - y0))), stddev, gap
+        return nan, self.estimates[-1][3], gap
 
     def run(self, done, period_s=2.0, wait_node_s=120.0):
         """Samples until done() is true or the node exits. Returns the samples (list of dicts)."""
@@ -79,10 +100,12 @@ class SoakRecorder:
             wall, rss, cpu = sampler.sample()
             with self.lock:
                 status = self.status
+                error_m, stddev_m, gap_s = self._error()
                 sample = {"wall_s": wall, "ros_s": rospy.get_time(), "rss_mb": rss, "cpu_s": cpu,
                           "processed": processed(status) if status else 0,
                           "lag_s": fusion_lag_s(status) if status else float("nan"),
-                          "error_m": self._error_m(), "non_finite": self.non_finite}
+                          "error_m": error_m, "stddev_m": stddev_m, "truth_gap_s": gap_s,
+                          "non_finite": self.non_finite}
             self.samples.append(sample)
             time.sleep(period_s)
         return self.samples
@@ -114,6 +137,11 @@ def _percentile(values, q):
     if not values:
         return float("nan")
     return values[min(len(values) - 1, int(round(q / 100.0 * (len(values) - 1))))]
+
+
+def _fraction(flags):
+    flags = list(flags)
+    return sum(1 for f in flags if f) / len(flags) if flags else float("nan")
 
 
 def _median(values):
@@ -153,14 +181,31 @@ def analyze(samples, warmup_fraction=0.15):
         "lag_s_last": _median(s["lag_s"] for s in q[-1]),
         "error_m_median": _median(s["error_m"] for s in steady),
         "error_m_max": max((s["error_m"] for s in steady if math.isfinite(s["error_m"])), default=float("nan")),
+        "samples_over_1_5_m": sum(1 for s in steady if s["error_m"] > 1.5),
+        # Outside the estimate's own 3-sigma bound (the horizontal stddev; samples without a comparison skipped).
+        "outside_3_sigma_fraction": _fraction(s.get("error_m", float("nan")) > 3.0 * s.get("stddev_m", float("inf"))
+                                              for s in steady if math.isfinite(s.get("error_m", float("nan")))),
+        "rss_growth_fraction": (steady[-1]["rss_mb"] - steady[0]["rss_mb"]) / steady[0]["rss_mb"]
+        if steady[0]["rss_mb"] > 0 else float("nan"),
         "non_finite": samples[-1]["non_finite"],
     }
 
 
-def check(summary, max_growth_mb, max_cpu_ratio=1.5, max_lag_increase_s=0.1):
-    """Failed conditions (empty = the soak passed)."""
+def check(summary, max_growth_mb, max_cpu_ratio=1.5, max_lag_increase_s=0.1, max_error_m=None,
+          max_outside_3_sigma=None, max_rss_growth_fraction=None, max_cpu_p50_ratio=None):
+    """Failed conditions (empty = the soak passed). The bounds given as None are not checked."""
     s = summary
     failures = []
+    if max_error_m is not None and not s["error_m_max"] <= max_error_m:
+        failures.append("%d samples more than %.2f m off (max %.2f m)" % (s["samples_over_1_5_m"], max_error_m,
+                                                                        s["error_m_max"]))
+    if max_outside_3_sigma is not None and not s["outside_3_sigma_fraction"] <= max_outside_3_sigma:
+        failures.append("%.2f %% of the samples outside their 3-sigma bound" % (100 * s["outside_3_sigma_fraction"]))
+    if max_rss_growth_fraction is not None and not s["rss_growth_fraction"] <= max_rss_growth_fraction:
+        failures.append("RSS grew by %.1f %%" % (100 * s["rss_growth_fraction"]))
+    p50 = s["cpu_ms_p50_by_quarter"]
+    if max_cpu_p50_ratio is not None and not p50[-1] <= max_cpu_p50_ratio * p50[0] + 0.005:
+        failures.append("CPU per measurement (p50) went from %.4f to %.4f ms" % (p50[0], p50[-1]))
     if not s["rss_growth_mb"] < max_growth_mb:
         failures.append("RSS grew %.1f MB (bound %.1f MB)" % (s["rss_growth_mb"], max_growth_mb))
     first, last = s["cpu_ms_per_measurement_first"], s["cpu_ms_per_measurement_last"]

@@ -1,0 +1,425 @@
+// LocalizerCore on the ways an independent probe lost the estimate or the machine (docs/ROBUSTNESS.md): map
+// associations after a total outage, pose requests with absurd stamps, positions and covariances, duplicated
+// messages, huge arrays, frame ids that defeat the warning throttle, and re-initialization from GPS.
+#include <diagnostic_updater/DiagnosticStatusWrapper.h>
+#include <gtest/gtest.h>
+
+#include <GeographicLib/LocalCartesian.hpp>
+#include <cmath>
+#include <memory>
+#include <random>
+#include <string>
+
+#include "dkff_localization/ros/diagnostics.h"
+#include "dkff_localization/ros/localizer_core.h"
+
+namespace dkff_localization {
+namespace {
+
+constexpr double kGpsHeightM = 1.5;  ///< antenna above base_link
+
+/// A vehicle on the plane: constant speed and yaw rate between changes.
+struct Vehicle {
+  double x = 0.0, y = 0.0, yaw = 0.0, v = 10.0, w = 0.0;
+  void step(double dt) {
+    x += v * dt * std::cos(yaw + 0.5 * w * dt);
+    y += v * dt * std::sin(yaw + 0.5 * w * dt);
+    yaw += w * dt;
+  }
+};
+
+class ReliabilityTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    tree_["model"] = "3d";
+    tree_["initialization"]["mode"] = "pose";
+    tree_["gps_origin"]["projection"] = "local_cartesian";
+    tree_["gps_origin"]["latitude"] = 49.0;
+    tree_["gps_origin"]["longitude"] = 8.4;
+    tree_["inputs"].setSize(4);
+    auto input = [this](int i, const std::string& name, const std::string& type) {
+      tree_["inputs"][i]["name"] = name, tree_["inputs"][i]["type"] = type, tree_["inputs"][i]["topic"] = name;
+    };
+    input(0, "gps", "gps");
+    input(1, "odom", "odometry");
+    input(2, "imu", "imu");
+    input(3, "lidar", "points3d");
+    tf_ = std::make_shared<tf2::BufferCore>();
+    for (const char* child : {"gps", "imu", "lidar"}) {
+      geometry_msgs::TransformStamped t;
+      t.header.frame_id = "base_link";
+      t.child_frame_id = child;
+      t.transform.translation.z = std::string(child) == "gps" ? kGpsHeightM : 0.0;
+      t.transform.rotation.w = 1.0;
+      tf_->setTransform(t, "test", true);
+    }
+  }
+
+  void makeCore() {
+    core_ = std::make_unique<LocalizerCore>(loadLocalizerParams(tree_, nullptr), tf_,
+                                            [this](LocalizerCore::LogLevel level, const std::string& s) {
+                                              log_ += s + "\n";
+                                              if (level == LocalizerCore::LogLevel::kError) errors_ += s + "\n";
+                                            });
+  }
+
+  /// Landmarks every `spacing` m along y = +-6 m, alternating sides (a road with sparse signs and poles).
+  void setLandmarkMap(double spacing_m) {
+    HdMap m;
+    m.header.frame_id = "map";
+    m.projection = "local_cartesian";
+    m.origin_latitude = 49.0, m.origin_longitude = 8.4;
+    int id = 1;
+    for (double x = -200.0; x < 3000.0; x += spacing_m, ++id) {
+      MapLandmark l;
+      l.id = id;
+      l.type = "pole";
+      l.position.x = x, l.position.y = id % 2 ? 6.0 : -6.0, l.position.z = 2.0;
+      m.landmarks.push_back(l);
+      landmarks_.push_back(l.position);
+    }
+    core_->setMap(m);
+  }
+
+  bool setPose(double t_s, double x, double y, double yaw, double stddev_m, std::string* problem = nullptr) {
+    geometry_msgs::PoseWithCovarianceStamped p;
+    p.header.frame_id = "map";
+    p.header.stamp.fromSec(t_s);
+    p.pose.pose.position.x = x, p.pose.pose.position.y = y;
+    p.pose.pose.orientation.z = std::sin(yaw / 2), p.pose.pose.orientation.w = std::cos(yaw / 2);
+    p.pose.covariance[0] = p.pose.covariance[7] = stddev_m * stddev_m;
+    p.pose.covariance[14] = 0.01, p.pose.covariance[21] = p.pose.covariance[28] = 1e-4;
+    p.pose.covariance[35] = 1e-3;
+    std::string ignored;
+    return core_->setPose(p, problem ? problem : &ignored);
+  }
+
+  sensor_msgs::NavSatFix fix(double t_s, const Vehicle& v) const {
+    GeographicLib::LocalCartesian lc(49.0, 8.4, 0.0);
+    sensor_msgs::NavSatFix f;
+    f.header.stamp.fromSec(t_s);
+    f.header.frame_id = "gps";
+    f.status.status = sensor_msgs::NavSatStatus::STATUS_FIX;
+    lc.Reverse(v.x, v.y, kGpsHeightM, f.latitude, f.longitude, f.altitude);
+    f.position_covariance_type = sensor_msgs::NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN;
+    f.position_covariance = {0.09, 0, 0, 0, 0.09, 0, 0, 0, 0.25};
+    return f;
+  }
+  static nav_msgs::Odometry odom(double t_s, const Vehicle& v) {
+    nav_msgs::Odometry o;
+    o.header.stamp.fromSec(t_s);
+    o.header.frame_id = "odom", o.child_frame_id = "base_link";
+    o.twist.twist.linear.x = v.v, o.twist.twist.angular.z = v.w;
+    o.twist.covariance[0] = o.twist.covariance[35] = 0.01;
+    return o;
+  }
+  static sensor_msgs::Imu imu(double t_s, const Vehicle& v, const std::string& frame = "imu") {
+    sensor_msgs::Imu m;
+    m.header.stamp.fromSec(t_s);
+    m.header.frame_id = frame;
+    m.orientation_covariance[0] = -1.0;
+    m.angular_velocity.z = v.w;
+    m.angular_velocity_covariance = {1e-5, 0, 0, 0, 1e-5, 0, 0, 0, 1e-5};
+    m.linear_acceleration.z = 9.80665;
+    return m;
+  }
+  /// The landmarks within 40 m in front of the vehicle, in base_link (= lidar), map_id 0.
+  PointDetectionArray detections(double t_s, const Vehicle& v) const {
+    PointDetectionArray a;
+    a.header.stamp.fromSec(t_s);
+    a.header.frame_id = "lidar";
+    const double c = std::cos(v.yaw), s = std::sin(v.yaw);
+    for (const auto& p : landmarks_) {
+      const double dx = p.x - v.x, dy = p.y - v.y;
+      const double fx = c * dx + s * dy, fy = -s * dx + c * dy;
+      if (fx < 2.0 || std::hypot(fx, fy) > 40.0) continue;
+      PointDetection d;
+      d.position.x = fx, d.position.y = fy, d.position.z = p.z;
+      d.covariance = {0.04, 0, 0, 0, 0.04, 0, 0, 0, 0.04};
+      a.detections.push_back(d);
+    }
+    return a;
+  }
+
+  /// Drives `truth` over [t0, t1) at 50 Hz: odometry and IMU at 50 Hz, GPS and lidar at 10 Hz (each when
+  /// enabled), the clock at the stamps. `each` runs after every update.
+  template <class Each>
+  void drive(Vehicle& truth, double t0_s, double t1_s, bool gps, bool lidar, Each each) {
+    for (int k = 0; t0_s + 0.02 * k < t1_s - 1e-9; ++k) {
+      const double t = t0_s + 0.02 * k;
+      truth.step(0.02);
+      core_->addOdometry(1, odom(t, truth), t);
+      core_->addImu(2, imu(t, truth), t);
+      if (k % 5 == 0 && gps) core_->addGps(0, fix(t, truth), t);
+      if (k % 5 == 0 && lidar) core_->addPointDetections(3, detections(t, truth), t);
+      core_->update(t);
+      each(t);
+    }
+  }
+  void drive(Vehicle& truth, double t0_s, double t1_s, bool gps = true, bool lidar = true) {
+    drive(truth, t0_s, t1_s, gps, lidar, [](double) {});
+  }
+
+  /// Horizontal error [m] and horizontal position stddev [m] at t_s.
+  void error(double t_s, const Vehicle& truth, double& error_m, double& stddev_m) const {
+    core::Vector x;
+    core::Matrix P;
+    ASSERT_TRUE(core_->estimate(t_s, x, P));
+    const auto& idx = core_->stateIndex();
+    error_m = std::hypot(x(idx.x) - truth.x, x(idx.y) - truth.y);
+    stddev_m = std::sqrt(P(idx.x, idx.x) + P(idx.y, idx.y));
+  }
+
+  XmlRpc::XmlRpcValue tree_;
+  std::shared_ptr<tf2::BufferCore> tf_;
+  std::unique_ptr<LocalizerCore> core_;
+  std::vector<geometry_msgs::Point> landmarks_;
+  std::string log_, errors_;
+};
+
+// Bug 1: after 10 s of total silence the position stddev is tens of metres; landmarks associated by nearest
+// neighbour then pulled the estimate onto a wrong pose with a tight covariance, and GPS was gated from then on.
+TEST_F(ReliabilityTest, AfterATotalOutageLandmarksWaitUntilGpsMadeTheEstimatePreciseEnough) {
+  makeCore();
+  setLandmarkMap(35.0);
+  Vehicle truth;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 10.0, 30.0);
+  double e = 0.0, sd = 0.0;
+  error(30.0, truth, e, sd);
+  ASSERT_LT(e, 1.0);
+  // 10 s with every input silent while the vehicle slows down and turns: the prediction keeps 10 m/s.
+  truth.v = 6.0, truth.w = 0.05;
+  for (double t = 30.0; t < 40.0; t += 0.02) truth.step(0.02), core_->update(t);
+  error(40.0, truth, e, sd);
+  EXPECT_GT(sd, 10.0);  // the outage left a position stddev far beyond the landmark spacing
+  const auto waiting_before = core_->inputStats(3).waiting;
+  int confidently_wrong = 0;
+  drive(truth, 40.0, 80.0, true, true, [&](double t) {
+    double err = 0.0, sdev = 0.0;
+    error(t, truth, err, sdev);
+    if (err > 3.0 * sdev + 0.5) ++confidently_wrong;
+  });
+  EXPECT_EQ(confidently_wrong, 0) << log_;
+  error(80.0, truth, e, sd);
+  EXPECT_LT(e, 1.0);
+  EXPECT_GT(core_->inputStats(3).waiting, waiting_before);           // the landmarks waited ...
+  EXPECT_GT(core_->filterStats(3).used, 100u);                       // ... and were fused again afterwards
+  EXPECT_EQ(core_->filterStatus(ros::Time(80.0)).filters[3].waiting, core_->inputStats(3).waiting);
+}
+
+// Bug 2: a pose stamped far in the future held every later measurement back as late; one from long ago
+// predicted over measurements that were gone.
+TEST_F(ReliabilityTest, PoseRequestsWithStampsFarFromTheClockAreRefused) {
+  makeCore();
+  Vehicle truth;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 10.0, 12.0);
+  std::string problem;
+  for (double ahead_s : {100.0, 1e6}) {
+    EXPECT_FALSE(setPose(12.0 + ahead_s, truth.x, truth.y, 0.0, 0.5, &problem));
+    EXPECT_NE(problem.find("ahead of the clock"), std::string::npos) << problem;
+  }
+  EXPECT_FALSE(setPose(12.0 - 500.0, truth.x, truth.y, 0.0, 0.5, &problem));
+  EXPECT_NE(problem.find("older than the clock"), std::string::npos) << problem;
+  const auto used = core_->filterStats(1).used;
+  drive(truth, 12.0, 13.0);
+  EXPECT_GE(core_->filterStats(1).used, used + 49u);  // the refused requests changed nothing
+  EXPECT_EQ(core_->filterStats(1).dropped_late, 0u);
+  EXPECT_TRUE(setPose(0.0, truth.x, truth.y, 0.0, 0.5, &problem)) << problem;  // stamp 0: now
+  EXPECT_TRUE(setPose(12.9, truth.x, truth.y, 0.0, 0.5, &problem)) << problem;  // inside the window
+}
+
+// Bugs 3 and 4: positions and covariances no input could ever bring back.
+TEST_F(ReliabilityTest, AbsurdPosesAndCovariancesAreRefusedWithAReason) {
+  makeCore();
+  Vehicle truth;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 10.0, 11.0);
+  std::string problem;
+  for (double x : {1e300, 1e7, -2e6}) {
+    EXPECT_FALSE(setPose(0.0, x, 0.0, 0.0, 0.5, &problem)) << x;
+    EXPECT_NE(problem.find("from the map origin"), std::string::npos) << problem;
+  }
+  for (double stddev : {1e150, 1e3, std::nan("")}) {
+    EXPECT_FALSE(setPose(0.0, truth.x, truth.y, 0.0, stddev, &problem)) << stddev;
+    EXPECT_FALSE(problem.empty());
+  }
+  geometry_msgs::PoseWithCovarianceStamped p;
+  p.header.frame_id = "map";
+  p.pose.pose.orientation.w = 1.0;
+  p.pose.covariance[0] = p.pose.covariance[7] = 1.0;
+  p.pose.covariance[1] = p.pose.covariance[6] = 2.0;  // not positive definite
+  EXPECT_FALSE(core_->setPose(p, &problem));
+  p.pose.covariance[1] = p.pose.covariance[6] = 0.0;
+  p.pose.covariance[35] = 100.0;  // a yaw stddev of 10 rad
+  EXPECT_FALSE(core_->setPose(p, &problem));
+  EXPECT_NE(problem.find("yaw stddev"), std::string::npos) << problem;
+  EXPECT_TRUE(setPose(0.0, 5e5, 0.0, 0.0, 50.0, &problem)) << problem;  // far but within the bounds
+}
+
+// Bug 5: the TF error text names the frame, so frame ids that differ per message made a warning each and a
+// throttle key each, never freed.
+TEST_F(ReliabilityTest, RandomFrameIdsWarnOncePerPeriodWithFixedMemory) {
+  makeCore();
+  Vehicle truth;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  std::mt19937 rng(3);
+  for (int k = 0; k < 2000; ++k) {
+    const double t = 10.0 + 0.001 * k;
+    core_->addImu(2, imu(t, truth, "frame_" + std::to_string(rng()) + std::string(2000, 'x')), t);
+    core_->update(t);
+  }
+  core_->update(11.0);
+  std::size_t lines = 0;
+  for (auto p = log_.find("transform unavailable"); p != std::string::npos; p = log_.find("transform unavailable", p + 1)) {
+    ++lines;
+  }
+  EXPECT_EQ(lines, 1u);
+  EXPECT_EQ(core_->inputStats(2).invalid, 2000u);  // every one counted
+}
+
+// Bug 6: only the last 16 stamps were remembered, so a replayed buffer was fused a second time.
+TEST_F(ReliabilityTest, DuplicatesAreDroppedAndCountedOverTheWholeWindow) {
+  makeCore();
+  Vehicle truth;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 10.0, 12.0);
+  const auto used_imu = core_->filterStats(2).used, used_odom = core_->filterStats(1).used;
+  // The last 0.4 s of IMU and odometry messages (20 each), sent again 20 times.
+  Vehicle replay = truth;
+  for (int r = 0; r < 20; ++r) {
+    for (int k = 0; k < 20; ++k) {
+      const double t = 12.0 - 0.02 * (k + 1);
+      core_->addImu(2, imu(t, replay), 12.0);
+      core_->addOdometry(1, odom(t, replay), 12.0);
+    }
+    core_->update(12.0);
+  }
+  EXPECT_EQ(core_->inputStats(2).dropped_duplicate, 400u);
+  EXPECT_EQ(core_->inputStats(1).dropped_duplicate, 400u);
+  EXPECT_EQ(core_->filterStats(2).used, used_imu);
+  EXPECT_EQ(core_->filterStats(1).used, used_odom);
+  EXPECT_EQ(core_->filterStatus(ros::Time(12.0)).filters[2].dropped_duplicate, 400u);
+  // A different message with a stamp already seen is no duplicate.
+  Vehicle turning = truth;
+  turning.w = 0.1;
+  core_->addImu(2, imu(11.98, turning), 12.0);
+  EXPECT_EQ(core_->inputStats(2).dropped_duplicate, 400u);
+}
+
+// Bug 7: a 100k-detection array blocked the callback for over a second and kept a gigabyte.
+TEST_F(ReliabilityTest, ArraysBeyondTheBoundAreDroppedWholeAndCounted) {
+  tree_["robustness"]["max_array_size"] = 500;
+  makeCore();
+  setLandmarkMap(35.0);
+  Vehicle truth;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 10.0, 11.0);
+  PointDetectionArray huge = detections(11.0, truth);
+  huge.detections.resize(100000, huge.detections.front());
+  const auto used = core_->filterStats(3).used;
+  core_->addPointDetections(3, huge, 11.0);
+  EXPECT_EQ(core_->inputStats(3).too_large, 1u);
+  EXPECT_EQ(core_->inputStats(3).invalid, 1u);
+  EXPECT_NE(log_.find("max_array_size"), std::string::npos);
+  core_->update(11.0);
+  EXPECT_EQ(core_->filterStats(3).used, used);
+  PointDetectionArray fits = detections(11.01, truth);
+  ASSERT_GT(fits.detections.size(), 0u);
+  core_->addPointDetections(3, fits, 11.01);
+  EXPECT_EQ(core_->inputStats(3).too_large, 1u);
+}
+
+// Weaker finding: a world frame as the sensor frame made the vehicle's position a lever arm.
+TEST_F(ReliabilityTest, WorldFramesAreRefusedAsSensorFrames) {
+  makeCore();
+  Vehicle truth;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  for (const char* frame : {"map", "/odom"}) {
+    core_->addImu(2, imu(10.1, truth, frame), 10.1);
+    EXPECT_NE(core_->inputStats(2).last_problem.find("world frame"), std::string::npos);
+  }
+  EXPECT_EQ(core_->inputStats(2).invalid, 2u);
+}
+
+// Weaker finding: a republished map whose origin differs by float noise reset the filter.
+TEST_F(ReliabilityTest, AnOriginDifferingByFloatNoiseIsTheSameOrigin) {
+  makeCore();
+  setLandmarkMap(35.0);
+  Vehicle truth;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 10.0, 11.0);
+  HdMap m;
+  m.header.frame_id = "map";
+  m.projection = "local_cartesian";
+  m.origin_latitude = 49.0 + 1e-12, m.origin_longitude = 8.4 - 1e-12;
+  core_->setMap(m);
+  EXPECT_TRUE(core_->initialized());
+  EXPECT_EQ(log_.find("reset"), std::string::npos);
+}
+
+// Weaker finding: the output extrapolated far beyond the newest measurement without a word.
+TEST_F(ReliabilityTest, ExtrapolationBeyondTheNewestMeasurementIsAWarning) {
+  makeCore();
+  Vehicle truth;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 10.0, 11.0);
+  diagnostic_updater::DiagnosticStatusWrapper ok, late;
+  fillFilterDiagnostics(*core_, 11.0, ok);
+  EXPECT_EQ(ok.level, diagnostic_msgs::DiagnosticStatus::OK) << ok.message;
+  fillFilterDiagnostics(*core_, 111.0, late);
+  EXPECT_EQ(late.level, diagnostic_msgs::DiagnosticStatus::WARN);
+  EXPECT_NE(late.message.find("extrapolated"), std::string::npos);
+}
+
+// "Never lost for good": forced 50 m / 90 deg off with a tight covariance, GPS is gated; the filter
+// re-initializes from the GPS track, with an ERROR, and is back within 15 s of driving.
+TEST_F(ReliabilityTest, AnEstimateInconsistentWithAConsistentGpsTrackIsReinitialized) {
+  makeCore();
+  Vehicle truth;
+  truth.w = 0.02;  // a gentle curve
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 10.0, 20.0, true, false);
+  ASSERT_TRUE(setPose(20.0, truth.x + 50.0, truth.y, truth.yaw + M_PI / 2, 0.3));
+  double recovered_s = -1.0;
+  drive(truth, 20.0, 35.0, true, false, [&](double t) {
+    double e = 0.0, sd = 0.0;
+    error(t, truth, e, sd);
+    if (recovered_s < 0.0 && core_->reinitializations() > 0 && e < 2.0) recovered_s = t;
+  });
+  ASSERT_GT(recovered_s, 0.0) << log_;
+  EXPECT_LT(recovered_s - 20.0, 15.0);
+  EXPECT_EQ(core_->reinitializations(), 1u);
+  EXPECT_EQ(core_->filterStatus(ros::Time(35.0)).filters[0].reinitializations, 1u);
+  EXPECT_NE(errors_.find("re-initializing from input 'gps'"), std::string::npos);
+  double e = 0.0, sd = 0.0;
+  error(35.0, truth, e, sd);
+  EXPECT_LT(e, 1.0);
+  core::Vector x;
+  core::Matrix P;
+  ASSERT_TRUE(core_->estimate(35.0, x, P));
+  EXPECT_NEAR(core::wrapAngle(x(core_->stateIndex().yaw) - truth.yaw), 0.0, 0.05);
+  diagnostic_updater::DiagnosticStatusWrapper stat;
+  fillFilterDiagnostics(*core_, core_->lastReinitializationS() + 1.0, stat);
+  EXPECT_EQ(stat.level, diagnostic_msgs::DiagnosticStatus::ERROR);
+}
+
+// The same with GPS noise and a consistent estimate: no re-initialization ever.
+TEST_F(ReliabilityTest, AConsistentEstimateIsNeverReinitialized) {
+  makeCore();
+  Vehicle truth;
+  truth.w = 0.03;
+  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 10.0, 70.0, true, false);
+  EXPECT_EQ(core_->reinitializations(), 0u);
+  EXPECT_EQ(errors_, "");
+}
+
+}  // namespace
+}  // namespace dkff_localization
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
