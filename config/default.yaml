@@ -80,6 +80,20 @@ map:
   refresh_distance: 100.0   # [m] service: request a new region after moving this far (< region_radius). [default 100.0]
   request_period: 1.0       # [s] service: how often the need for a new region is checked. [default 1.0]
 
+robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
+  max_array_size: 2000      # detections / image points / image lines per message; a larger array is dropped
+                            # whole and counted (rejected_invalid, /diagnostics "too large"). [default 2000]
+  association_sigmas: 3.0   # map-relative measurements wait (counted `waiting`) while this many stddevs of the
+                            # estimate, projected into measurement space, reach half the distance between the
+                            # candidates, or this many horizontal position stddevs reach half the input's
+                            # max_range; 0 = never wait. [default 3.0]
+  max_distance_from_map_origin: 1.0e6   # [m] set_pose / initialpose farther from the map origin are refused. [default 1e6]
+  max_pose_position_stddev: 100.0       # [m] set_pose / initialpose with a larger position stddev (or a yaw
+                            # stddev above pi rad) are refused. [default 100.0]
+  reinitialize_after: 8.0   # [s] a GPS input gated or excluded this long, its fixes agreeing with each other and
+                            # no map feature fused meanwhile, re-initializes the filter from its track (ERROR in
+                            # /diagnostics, `reinitializations` in ~local_filters); 0 = never. [default 8.0]
+
 # GPS projection when the map does not give one (no map, or an HdMap without projection). Omit the block to
 # wait for the map's. The map's own projection and origin always win.
 # gps_origin: {projection: utm, latitude: 49.0, longitude: 8.4, altitude: 0.0}   # [-, deg, deg, m]

@@ -122,6 +122,18 @@ void LocalizerCore::holdUnassociable(InputSlot& slot, Conversion& c, double now_
 }
 
 void LocalizerCore::checkReinitialization(double now_s) {
+  // Map features fused meanwhile support the estimate against the GPS (a GPS offset, not a lost filter):
+  // no re-initialization while any map-relative input was fused within reinitialize_after.
+  bool map_supported = false;
+  for (auto& slot : inputs_) {
+    const std::uint64_t used = dkff_->stats(slot.filter_id).used;
+    if (used != slot.used_seen) slot.used_seen = used, slot.used_changed_s = now_s;
+    const InputType t = slot.params.type;
+    const bool map_relative = t == InputType::kPoints3d || t == InputType::kCameraPoints || t == InputType::kCameraLines;
+    map_supported = map_supported ||
+                    (map_relative && now_s - slot.used_changed_s < params_.robustness.reinitialize_after_s);
+  }
+  if (map_supported) return;
   for (auto& slot : inputs_) {
     if (!slot.reinit) continue;
     const core::LocalFilterStats& f = dkff_->stats(slot.filter_id);

@@ -117,6 +117,8 @@ class LocalizerCore {
     int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none
     DuplicateFilter duplicates{0.0};  ///< messages seen within the out-of-order window
     std::optional<Reinitializer> reinit;  ///< GPS inputs: its track and inconsistency timer
+    std::uint64_t used_seen = 0;          ///< the local filter's `used` at the last check ...
+    double used_changed_s = -1e300;       ///< ... and when it last grew [s]
   };
 
   InputContext context(const InputSlot& slot) const;
