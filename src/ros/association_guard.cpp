@@ -9,6 +9,12 @@
 
 namespace dkff_localization {
 
+namespace {
+/// Candidates evaluated: the converters order them nearest to the detection first, so the competitors of the
+/// nearest are among the first few (and 30 evaluations per detection would cost more than the update).
+constexpr std::size_t kMaxEvaluated = 4;
+}  // namespace
+
 std::string associationProblem(const core::Measurement& m, const core::Vector& x, const core::Matrix& P,
                                const core::StateIndex& idx, const AssociationLimits& limits) {
   if (limits.sigmas <= 0.0 || m.candidates.empty()) return std::string();
@@ -17,18 +23,21 @@ std::string associationProblem(const core::Measurement& m, const core::Vector& x
       std::sqrt(std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(P_xy).eigenvalues().maxCoeff(), 0.0));
   std::ostringstream why;
   if (m.candidates.size() == 1) {
-    if (limits.sigmas * position_stddev_m < 0.5 * limits.max_range_m) return std::string();
-    why << "position stddev " << position_stddev_m << " m: " << limits.sigmas
-        << " of it reach half the candidate search radius";
+    // Where the estimate may put an element at the edge of the search radius: position and heading.
+    const double yaw_stddev_rad = std::sqrt(std::max(P(idx.yaw, idx.yaw), 0.0));
+    const double spread_m = position_stddev_m + limits.max_range_m * yaw_stddev_rad;
+    if (limits.sigmas * spread_m < 0.5 * limits.max_range_m) return std::string();
+    why << "position stddev " << position_stddev_m << " m, heading stddev " << yaw_stddev_rad << " rad: "
+        << limits.sigmas << " times their spread at the search radius reach half of it";
     return why.str();
   }
-  // The candidate nearest to z under R (the converters sort by their own distance; the order is not relied on).
+  // The candidate nearest to z under R among the first few.
   const core::Matrix R_inv = core::Matrix(m.R).inverse();
   int nearest = -1;
   double best = std::numeric_limits<double>::infinity();
-  std::vector<core::Vector> h(m.candidates.size());
+  std::vector<core::Vector> h(std::min(m.candidates.size(), kMaxEvaluated));
   core::Matrix H, H_nearest;
-  for (std::size_t j = 0; j < m.candidates.size(); ++j) {
+  for (std::size_t j = 0; j < h.size(); ++j) {
     if (!m.candidates[j]->evaluate(x, idx, h[j], H)) {
       h[j].resize(0);
       continue;
@@ -43,7 +52,7 @@ std::string associationProblem(const core::Measurement& m, const core::Vector& x
   const core::Matrix S_reg = S + 1e-12 * core::Matrix::Identity(S.rows(), S.cols());
   const Eigen::LDLT<core::Matrix> ldlt(S_reg);
   double min_d2 = std::numeric_limits<double>::infinity();
-  for (std::size_t j = 0; j < m.candidates.size(); ++j) {
+  for (std::size_t j = 0; j < h.size(); ++j) {
     if (static_cast<int>(j) == nearest || h[j].size() == 0) continue;
     // The residual rule of the nearest candidate (angle wrap, line sign) between the two predictions.
     const core::Vector r = m.candidates[nearest]->residual(h[j], h[nearest]);

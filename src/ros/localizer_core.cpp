@@ -131,7 +131,11 @@ std::string LocalizerCore::stampProblem(double stamp_s, double now_s) const {
 template <class Msg>
 bool LocalizerCore::admit(InputSlot& slot, const Msg& msg, double now_s) {
   const std::size_t n = arraySize(msg);
-  std::string problem = sensorFrameProblem(msg.header.frame_id, params_);
+  // Odometry's header frame is its pose's (odom): its sensor frame is child_frame_id. Steering and road height
+  // have no lever arm.
+  const InputType type = slot.params.type;
+  const bool sensor_frame = type != InputType::kOdometry && type != InputType::kSteering && type != InputType::kRoadHeight;
+  std::string problem = sensor_frame ? sensorFrameProblem(msg.header.frame_id, params_) : std::string();
   if (n > static_cast<std::size_t>(params_.robustness.max_array_size)) {
     // Dropped whole, before any copy or conversion: a huge array would block the callback and the memory.
     ++slot.stats.too_large;
@@ -219,7 +223,7 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     if (auto w = yawRateOf(slot.params, c.measurements.front())) initializer_.addYawRate(t_s, *w);
     return;
   }
-  holdUnassociable(slot, c, now_s);
+  holdUnassociable(slot, c, t_s, now_s);
   for (auto& m : c.measurements) {
     if (time_offsets_) core::wrapForTimeOffsets(m, time_offsets_, slot.offset_state);
     if (!dkff_->addMeasurement(slot.filter_id, t_s, std::move(m))) {

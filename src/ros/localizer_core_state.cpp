@@ -99,14 +99,20 @@ void LocalizerCore::reset(const std::string& why) {
 
 double LocalizerCore::filterTime() const { return initialized() ? dkff_->time() : -1.0; }
 
-void LocalizerCore::holdUnassociable(InputSlot& slot, Conversion& c, double now_s) {
+void LocalizerCore::holdUnassociable(InputSlot& slot, Conversion& c, double t_s, double now_s) {
   const InputType type = slot.params.type;
   if (type != InputType::kPoints3d && type != InputType::kCameraPoints && type != InputType::kCameraLines) return;
   const AssociationLimits limits{params_.robustness.association_sigmas, slot.params.max_range_m};
+  if (limits.sigmas <= 0.0 || c.measurements.empty()) return;
+  // The uncertainty at the measurement's time: after an outage the filter time is that of the last
+  // measurement before it, and its covariance knows nothing of the silence since.
+  core::Vector x;
+  core::Matrix P;
+  dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
   std::string problem;
   auto keep = c.measurements.begin();
   for (auto& m : c.measurements) {
-    std::string why = associationProblem(m, dkff_->state(), dkff_->covariance(), stateIndex(), limits);
+    std::string why = associationProblem(m, x, P, stateIndex(), limits);
     if (why.empty()) {
       *keep++ = std::move(m);
     } else {

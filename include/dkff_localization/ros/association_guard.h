@@ -16,11 +16,13 @@ struct AssociationLimits {
 };
 
 /// Empty when measurement m may be fused at the estimate (x, P), else why it must wait:
-/// - several candidates: with S = H P H^T of the candidate nearest to z, every other candidate's prediction
+/// - several candidates (the first four of the converter's nearest-first order are evaluated): with
+///   S = H P H^T of the candidate nearest to z, every other candidate's prediction
 ///   must lie at least 2 * sigmas standard deviations of S away from it (r^T S^-1 r >= (2 sigmas)^2), so that
 ///   the sigmas-ellipses of the predictions do not overlap;
-/// - one candidate (a known map_id, or the only element in range): the horizontal position stddev times
-///   sigmas must stay below half of max_range (beyond it the right element may not have been searched).
+/// - one candidate (a known map_id, or the only element in range): sigmas times the spread of an element at
+///   the search radius, position stddev + max_range * heading stddev, must stay below half of max_range
+///   (beyond it the right element may not have been searched).
 std::string associationProblem(const core::Measurement& m, const core::Vector& x, const core::Matrix& P,
                                const core::StateIndex& idx, const AssociationLimits& limits);
 

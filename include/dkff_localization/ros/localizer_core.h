@@ -128,8 +128,9 @@ class LocalizerCore {
   /// Array size, world frame and duplicate checks before conversion; false when the message is dropped.
   template <class Msg>
   bool admit(InputSlot& slot, const Msg& msg, double now_s);
-  /// Drops the map-relative measurements of c that cannot be associated at the estimate (association_guard.h).
-  void holdUnassociable(InputSlot& slot, Conversion& c, double now_s);
+  /// Drops the map-relative measurements of c that cannot be associated at the estimate predicted to their
+  /// time t_s (association_guard.h).
+  void holdUnassociable(InputSlot& slot, Conversion& c, double t_s, double now_s);
   /// Re-initializes from a GPS track when the estimate has stayed inconsistent with it (reinitializer.h).
   void checkReinitialization(double now_s);
   /// Converts now or, when a transform is missing, keeps a copy and retries at the next update().

@@ -28,6 +28,9 @@ def fusion_lag_s(status):
     return status.header.stamp.to_sec() - max(stamps) if stamps else float("nan")
 
 
+MAX_TRUTH_GAP_S = 0.1   # [s] ground truth is interpolated between messages at most this far apart
+
+
 class SoakRecorder:
     """Samples the node every period_s of wall time. rospy must be initialized by the caller."""
 
@@ -41,9 +44,9 @@ class SoakRecorder:
         self.non_finite = 0
         self.samples = []
         rospy.Subscriber(node + "/local_filters", LocalFilterStatusArray, self._on_status, queue_size=10)
-        rospy.Subscriber("odometry/filtered", Odometry, self._on_estimate, queue_size=10)
+        rospy.Subscriber("odometry/filtered", Odometry, self._on_estimate, queue_size=500)
         if truth_topic:
-            rospy.Subscriber(truth_topic, Odometry, self._on_truth, queue_size=10)
+            rospy.Subscriber(truth_topic, Odometry, self._on_truth, queue_size=500)
 
     def _on_status(self, msg):
         with self.lock:
@@ -65,12 +68,15 @@ class SoakRecorder:
 
     def _error(self):
         """(horizontal error [m] against the ground truth interpolated at the estimate's stamp, the estimate's
-        horizontal stddev [m], the estimate's stamp minus the newest ground truth stamp [s]). Comparing the
-        newest message of each instead counts a lagging output as an error of metres (docs/ROBUSTNESS.md)."""
+        horizontal stddev [m], the estimate's stamp minus the newest ground truth stamp [s], the distance [m]
+        between the newest estimate and the newest ground truth). That last one, the comparison of earlier
+        versions, counts any difference of their stamps as error: metres at 10 m/s when one of the streams
+        stalls on a loaded machine (docs/ROBUSTNESS.md)."""
         nan = float("nan")
         if not self.truth or not self.estimates:
-            return nan, nan, nan
+            return nan, nan, nan, nan
         gap = self.estimates[-1][0] - self.truth[-1][0]
+        newest = math.hypot(self.estimates[-1][1] - self.truth[-1][1], self.estimates[-1][2] - self.truth[-1][2])
         # The newest estimate the buffered truth covers.
         stamps = [x[0] for x in self.truth]
         for t, x, y, stddev in reversed(self.estimates):
@@ -80,9 +86,11 @@ class SoakRecorder:
             if i == 0:
                 break
             (t0, x0, y0), (t1, x1, y1) = self.truth[i - 1], self.truth[i]
+            if t1 - t0 > MAX_TRUTH_GAP_S:   # messages lost in a stall: a straight line across a curve is no truth
+                continue
             w = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
-            return math.hypot(x - (x0 + w * (x1 - x0)), y - (y0 + w * (y1 - y0))), stddev, gap
-        return nan, self.estimates[-1][3], gap
+            return math.hypot(x - (x0 + w * (x1 - x0)), y - (y0 + w * (y1 - y0))), stddev, gap, newest
+        return nan, self.estimates[-1][3], gap, newest
 
     def run(self, done, period_s=2.0, wait_node_s=120.0):
         """Samples until done() is true or the node exits. Returns the samples (list of dicts)."""
@@ -100,11 +108,12 @@ class SoakRecorder:
             wall, rss, cpu = sampler.sample()
             with self.lock:
                 status = self.status
-                error_m, stddev_m, gap_s = self._error()
+                error_m, stddev_m, gap_s, newest_m = self._error()
                 sample = {"wall_s": wall, "ros_s": rospy.get_time(), "rss_mb": rss, "cpu_s": cpu,
                           "processed": processed(status) if status else 0,
                           "lag_s": fusion_lag_s(status) if status else float("nan"),
                           "error_m": error_m, "stddev_m": stddev_m, "truth_gap_s": gap_s,
+                          "newest_distance_m": newest_m,
                           "non_finite": self.non_finite}
             self.samples.append(sample)
             time.sleep(period_s)
@@ -182,6 +191,7 @@ def analyze(samples, warmup_fraction=0.15):
         "error_m_median": _median(s["error_m"] for s in steady),
         "error_m_max": max((s["error_m"] for s in steady if math.isfinite(s["error_m"])), default=float("nan")),
         "samples_over_1_5_m": sum(1 for s in steady if s["error_m"] > 1.5),
+        "newest_distance_over_1_5_m": sum(1 for s in steady if s.get("newest_distance_m", 0.0) > 1.5),
         # Outside the estimate's own 3-sigma bound (the horizontal stddev; samples without a comparison skipped).
         "outside_3_sigma_fraction": _fraction(s.get("error_m", float("nan")) > 3.0 * s.get("stddev_m", float("inf"))
                                               for s in steady if math.isfinite(s.get("error_m", float("nan")))),
