@@ -87,7 +87,7 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
                             # estimate, projected into measurement space, reach half the distance between the
                             # candidates, or this many horizontal position stddevs reach half the input's
                             # max_range; 0 = never wait. [default 3.0]
-  max_distance_from_map_origin: 1.0e6   # [m] set_pose / initialpose farther from the map origin are refused. [default 1e6]
+  max_distance_from_map_origin: 1000000.0   # [m] set_pose / initialpose farther from the map origin are refused. [default 1e6]
   max_pose_position_stddev: 100.0       # [m] set_pose / initialpose with a larger position stddev (or a yaw
                             # stddev above pi rad) are refused. [default 100.0]
   reinitialize_after: 8.0   # [s] a GPS input gated or excluded this long, its fixes agreeing with each other and

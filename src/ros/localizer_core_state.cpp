@@ -114,7 +114,8 @@ void LocalizerCore::holdUnassociable(InputSlot& slot, Conversion& c, double t_s,
   for (auto& m : c.measurements) {
     std::string why = associationProblem(m, x, P, stateIndex(), limits);
     if (why.empty()) {
-      *keep++ = std::move(m);
+      if (&*keep != &m) *keep = std::move(m);  // never a self-move (it would empty the candidates)
+      ++keep;
     } else {
       ++slot.stats.waiting;
       problem = std::move(why);

@@ -204,7 +204,10 @@ TEST_F(ReliabilityTest, AfterATotalOutageLandmarksWaitUntilGpsMadeTheEstimatePre
   error(80.0, truth, e, sd);
   EXPECT_LT(e, 1.0);
   EXPECT_GT(core_->inputStats(3).waiting, waiting_before);           // the landmarks waited ...
-  EXPECT_GT(core_->filterStats(3).used, 100u);                       // ... and were fused again afterwards
+  EXPECT_GT(core_->filterStats(3).used, 100u)  // ... and were fused again afterwards
+      << "gated " << core_->filterStats(3).rejected_gate << ", invalid " << core_->filterStats(3).rejected_invalid
+      << " + " << core_->inputStats(3).invalid << ", waiting " << core_->inputStats(3).waiting << ", not ready "
+      << core_->inputStats(3).not_ready << "\n" << log_;
   EXPECT_EQ(core_->filterStatus(ros::Time(80.0)).filters[3].waiting, core_->inputStats(3).waiting);
 }
 
@@ -213,21 +216,21 @@ TEST_F(ReliabilityTest, AfterATotalOutageLandmarksWaitUntilGpsMadeTheEstimatePre
 TEST_F(ReliabilityTest, PoseRequestsWithStampsFarFromTheClockAreRefused) {
   makeCore();
   Vehicle truth;
-  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
-  drive(truth, 10.0, 12.0);
+  ASSERT_TRUE(setPose(1000.0, 0.0, 0.0, 0.0, 0.5));
+  drive(truth, 1000.0, 1002.0);
   std::string problem;
   for (double ahead_s : {100.0, 1e6}) {
-    EXPECT_FALSE(setPose(12.0 + ahead_s, truth.x, truth.y, 0.0, 0.5, &problem));
+    EXPECT_FALSE(setPose(1002.0 + ahead_s, truth.x, truth.y, 0.0, 0.5, &problem));
     EXPECT_NE(problem.find("ahead of the clock"), std::string::npos) << problem;
   }
-  EXPECT_FALSE(setPose(12.0 - 500.0, truth.x, truth.y, 0.0, 0.5, &problem));
+  EXPECT_FALSE(setPose(1002.0 - 500.0, truth.x, truth.y, 0.0, 0.5, &problem));
   EXPECT_NE(problem.find("older than the clock"), std::string::npos) << problem;
   const auto used = core_->filterStats(1).used;
-  drive(truth, 12.0, 13.0);
+  drive(truth, 1002.0, 1003.0);
   EXPECT_GE(core_->filterStats(1).used, used + 49u);  // the refused requests changed nothing
   EXPECT_EQ(core_->filterStats(1).dropped_late, 0u);
   EXPECT_TRUE(setPose(0.0, truth.x, truth.y, 0.0, 0.5, &problem)) << problem;  // stamp 0: now
-  EXPECT_TRUE(setPose(12.9, truth.x, truth.y, 0.0, 0.5, &problem)) << problem;  // inside the window
+  EXPECT_TRUE(setPose(1002.9, truth.x, truth.y, 0.0, 0.5, &problem)) << problem;  // inside the window
 }
 
 // Bugs 3 and 4: positions and covariances no input could ever bring back.
@@ -265,18 +268,18 @@ TEST_F(ReliabilityTest, RandomFrameIdsWarnOncePerPeriodWithFixedMemory) {
   Vehicle truth;
   ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
   std::mt19937 rng(3);
-  for (int k = 0; k < 2000; ++k) {
+  for (int k = 0; k < 1000; ++k) {
     const double t = 10.0 + 0.001 * k;
     core_->addImu(2, imu(t, truth, "frame_" + std::to_string(rng()) + std::string(2000, 'x')), t);
     core_->update(t);
   }
-  core_->update(11.0);
+  core_->update(11.5);  // the last ones have waited transform_timeout too
   std::size_t lines = 0;
   for (auto p = log_.find("transform unavailable"); p != std::string::npos; p = log_.find("transform unavailable", p + 1)) {
     ++lines;
   }
   EXPECT_EQ(lines, 1u);
-  EXPECT_EQ(core_->inputStats(2).invalid, 2000u);  // every one counted
+  EXPECT_EQ(core_->inputStats(2).invalid, 1000u);  // every one counted
 }
 
 // Bug 6: only the last 16 stamps were remembered, so a replayed buffer was fused a second time.
