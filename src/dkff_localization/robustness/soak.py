@@ -195,8 +195,10 @@ def analyze(samples, warmup_fraction=0.15):
         # Outside the estimate's own 3-sigma bound (the horizontal stddev; samples without a comparison skipped).
         "outside_3_sigma_fraction": _fraction(s.get("error_m", float("nan")) > 3.0 * s.get("stddev_m", float("inf"))
                                               for s in steady if math.isfinite(s.get("error_m", float("nan")))),
-        "rss_growth_fraction": (steady[-1]["rss_mb"] - steady[0]["rss_mb"]) / steady[0]["rss_mb"]
-        if steady[0]["rss_mb"] > 0 else float("nan"),
+        # Over the second half of the steady run: the first minutes of a drive still fill the allocator's
+        # arenas and the map regions of the route (docs/ROBUSTNESS.md), a growth that levels off.
+        "rss_growth_fraction": (half[-1]["rss_mb"] - half[0]["rss_mb"]) / half[0]["rss_mb"]
+        if half[0]["rss_mb"] > 0 else float("nan"),
         "non_finite": samples[-1]["non_finite"],
     }
 
