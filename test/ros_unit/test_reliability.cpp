@@ -294,7 +294,9 @@ TEST_F(ReliabilityTest, DuplicatesAreDroppedAndCountedOverTheWholeWindow) {
   for (int r = 0; r < 20; ++r) {
     for (int k = 0; k < 20; ++k) {
       const double t = 12.0 - 0.02 * (k + 1);
-      core_->addImu(2, imu(t, replay), 12.0);
+      sensor_msgs::Imu m = imu(t, replay);
+      m.header.seq = 1000 * r + k;  // a publisher numbers every message it sends, a re-sent one too
+      core_->addImu(2, m, 12.0);
       core_->addOdometry(1, odom(t, replay), 12.0);
     }
     core_->update(12.0);

@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <deque>
 #include <string>
 #include <unordered_set>
@@ -23,14 +24,18 @@ namespace dkff_localization {
 /// FNV-1a over the bytes.
 std::uint64_t hashBytes(const std::uint8_t* data, std::size_t size);
 
-/// Hash of a message's serialized form (header stamp and every field): two messages with the same hash and
-/// stamp are taken for the same message sent twice.
+/// Hash of a message's serialized form (header stamp and every field) without header.seq, which a publisher
+/// sets anew for every message it sends (a relay re-sending a message gives it a new seq): two messages with
+/// the same hash and stamp are taken for the same message sent twice.
 template <class Msg>
 std::uint64_t messageHash(const Msg& msg) {
   const std::uint32_t n = ros::serialization::serializationLength(msg);
   std::vector<std::uint8_t> buffer(n);
   ros::serialization::OStream stream(buffer.data(), n);
   ros::serialization::serialize(stream, msg);
+  // The header is the first field of every input message: its seq (uint32, little endian) comes first.
+  const std::uint32_t seq = msg.header.seq;
+  if (n >= 4 && std::memcmp(buffer.data(), &seq, 4) == 0) std::memset(buffer.data(), 0, 4);
   return hashBytes(buffer.data(), buffer.size());
 }
 
