@@ -160,6 +160,16 @@ class ReliabilityTest : public ::testing::Test {
     drive(truth, t0_s, t1_s, gps, lidar, [](double) {});
   }
 
+  /// A core (with the landmark map if asked), started at the origin at 10 s and driven straight to until_s.
+  Vehicle start(double until_s, bool with_map) {
+    makeCore();
+    if (with_map) setLandmarkMap(35.0);
+    Vehicle truth;
+    EXPECT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
+    drive(truth, 10.0, until_s);
+    return truth;
+  }
+
   /// Horizontal error [m] and horizontal position stddev [m] at t_s.
   void error(double t_s, const Vehicle& truth, double& error_m, double& stddev_m) const {
     core::Vector x;
@@ -180,11 +190,7 @@ class ReliabilityTest : public ::testing::Test {
 // Bug 1: after 10 s of total silence the position stddev is tens of metres; landmarks associated by nearest
 // neighbour then pulled the estimate onto a wrong pose with a tight covariance, and GPS was gated from then on.
 TEST_F(ReliabilityTest, AfterATotalOutageLandmarksWaitUntilGpsMadeTheEstimatePreciseEnough) {
-  makeCore();
-  setLandmarkMap(35.0);
-  Vehicle truth;
-  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
-  drive(truth, 10.0, 30.0);
+  Vehicle truth = start(30.0, true);
   double e = 0.0, sd = 0.0;
   error(30.0, truth, e, sd);
   ASSERT_LT(e, 1.0);
@@ -235,10 +241,7 @@ TEST_F(ReliabilityTest, PoseRequestsWithStampsFarFromTheClockAreRefused) {
 
 // Bugs 3 and 4: positions and covariances no input could ever bring back.
 TEST_F(ReliabilityTest, AbsurdPosesAndCovariancesAreRefusedWithAReason) {
-  makeCore();
-  Vehicle truth;
-  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
-  drive(truth, 10.0, 11.0);
+  Vehicle truth = start(11.0, false);
   std::string problem;
   for (double x : {1e300, 1e7, -2e6}) {
     EXPECT_FALSE(setPose(0.0, x, 0.0, 0.0, 0.5, &problem)) << x;
@@ -284,10 +287,7 @@ TEST_F(ReliabilityTest, RandomFrameIdsWarnOncePerPeriodWithFixedMemory) {
 
 // Bug 6: only the last 16 stamps were remembered, so a replayed buffer was fused a second time.
 TEST_F(ReliabilityTest, DuplicatesAreDroppedAndCountedOverTheWholeWindow) {
-  makeCore();
-  Vehicle truth;
-  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
-  drive(truth, 10.0, 12.0);
+  Vehicle truth = start(12.0, false);
   const auto used_imu = core_->filterStats(2).used, used_odom = core_->filterStats(1).used;
   // The last 0.4 s of IMU and odometry messages (20 each), sent again 20 times.
   Vehicle replay = truth;
@@ -316,11 +316,7 @@ TEST_F(ReliabilityTest, DuplicatesAreDroppedAndCountedOverTheWholeWindow) {
 // Bug 7: a 100k-detection array blocked the callback for over a second and kept a gigabyte.
 TEST_F(ReliabilityTest, ArraysBeyondTheBoundAreDroppedWholeAndCounted) {
   tree_["robustness"]["max_array_size"] = 500;
-  makeCore();
-  setLandmarkMap(35.0);
-  Vehicle truth;
-  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
-  drive(truth, 10.0, 11.0);
+  Vehicle truth = start(11.0, true);
   PointDetectionArray huge = detections(11.0, truth);
   huge.detections.resize(100000, huge.detections.front());
   const auto used = core_->filterStats(3).used;
@@ -350,11 +346,7 @@ TEST_F(ReliabilityTest, WorldFramesAreRefusedAsSensorFrames) {
 
 // Weaker finding: a republished map whose origin differs by float noise reset the filter.
 TEST_F(ReliabilityTest, AnOriginDifferingByFloatNoiseIsTheSameOrigin) {
-  makeCore();
-  setLandmarkMap(35.0);
-  Vehicle truth;
-  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
-  drive(truth, 10.0, 11.0);
+  start(11.0, true);
   HdMap m;
   m.header.frame_id = "map";
   m.projection = "local_cartesian";
@@ -366,10 +358,7 @@ TEST_F(ReliabilityTest, AnOriginDifferingByFloatNoiseIsTheSameOrigin) {
 
 // Weaker finding: the output extrapolated far beyond the newest measurement without a word.
 TEST_F(ReliabilityTest, ExtrapolationBeyondTheNewestMeasurementIsAWarning) {
-  makeCore();
-  Vehicle truth;
-  ASSERT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
-  drive(truth, 10.0, 11.0);
+  start(11.0, false);
   diagnostic_updater::DiagnosticStatusWrapper ok, late;
   fillFilterDiagnostics(*core_, 11.0, ok);
   EXPECT_EQ(ok.level, diagnostic_msgs::DiagnosticStatus::OK) << ok.message;
