@@ -58,7 +58,9 @@ void fillFilterDiagnostics(const LocalizerCore& core, double now_s,
   // A re-initialization means the estimate was wrong for a while: an ERROR for one diagnostics window.
   const double since_reinit_s = now_s - core.lastReinitializationS();
   const double extrapolated_s = now_s - core.filterTime();
-  if (core.lastReinitializationS() >= 0.0 && since_reinit_s >= 0.0 && since_reinit_s < core.params().diagnostics_window_s) {
+  const bool reinitialized_lately = core.lastReinitializationS() >= 0.0 && since_reinit_s >= 0.0 &&
+                                    since_reinit_s < core.params().diagnostics_window_s;
+  if (reinitialized_lately) {
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
                  "re-initialized from GPS: the estimate was inconsistent with GPS");
   } else if (extrapolated_s > core.params().time_jump_threshold_s) {

@@ -134,7 +134,8 @@ bool LocalizerCore::admit(InputSlot& slot, const Msg& msg, double now_s) {
   // Odometry's header frame is its pose's (odom): its sensor frame is child_frame_id. Steering and road height
   // have no lever arm.
   const InputType type = slot.params.type;
-  const bool sensor_frame = type != InputType::kOdometry && type != InputType::kSteering && type != InputType::kRoadHeight;
+  const bool sensor_frame =
+      type != InputType::kOdometry && type != InputType::kSteering && type != InputType::kRoadHeight;
   std::string problem = sensor_frame ? sensorFrameProblem(msg.header.frame_id, params_) : std::string();
   if (n > static_cast<std::size_t>(params_.robustness.max_array_size)) {
     // Dropped whole, before any copy or conversion: a huge array would block the callback and the memory.
@@ -193,8 +194,10 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     case Conversion::Status::kWaitForTransform:
       ++slot.stats.invalid;
       slot.stats.last_problem = "no transform: " + c.problem;
-      warn(slot, WarnKind::kNoTransform, "message dropped, transform unavailable for " + std::to_string(params_.transform_timeout_s) +
-                     " s: " + c.problem, now_s);
+      warn(slot, WarnKind::kNoTransform,
+           "message dropped, transform unavailable for " + std::to_string(params_.transform_timeout_s) +
+               " s: " + c.problem,
+           now_s);
       return;
     case Conversion::Status::kNotReady:
       ++slot.stats.not_ready;

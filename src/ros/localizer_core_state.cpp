@@ -136,7 +136,8 @@ void LocalizerCore::checkReinitialization(double now_s) {
     const std::uint64_t used = dkff_->stats(slot.filter_id).used;
     if (used != slot.used_seen) slot.used_seen = used, slot.used_changed_s = now_s;
     const InputType t = slot.params.type;
-    const bool map_relative = t == InputType::kPoints3d || t == InputType::kCameraPoints || t == InputType::kCameraLines;
+    const bool map_relative =
+        t == InputType::kPoints3d || t == InputType::kCameraPoints || t == InputType::kCameraLines;
     map_supported = map_supported ||
                     (map_relative && now_s - slot.used_changed_s < params_.robustness.reinitialize_after_s);
   }

@@ -278,7 +278,8 @@ TEST_F(ReliabilityTest, RandomFrameIdsWarnOncePerPeriodWithFixedMemory) {
   }
   core_->update(11.5);  // the last ones have waited transform_timeout too
   std::size_t lines = 0;
-  for (auto p = log_.find("transform unavailable"); p != std::string::npos; p = log_.find("transform unavailable", p + 1)) {
+  const std::string text = "transform unavailable";
+  for (auto p = log_.find(text); p != std::string::npos; p = log_.find(text, p + 1)) {
     ++lines;
   }
   EXPECT_EQ(lines, 1u);
