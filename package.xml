@@ -33,14 +33,16 @@
   <depend>tf2_ros</depend>
   <depend>tf2_geometry_msgs</depend>
   <depend>image_geometry</depend>
+  <depend>cv_bridge</depend>
 
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>rospy</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>tf2_msgs</exec_depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>tf2_msgs</depend>
   <exec_depend>python3-rospkg</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-scipy</exec_depend>

@@ -7,7 +7,13 @@ model: 3d                   # 3d: Filter3D, 13 states with climb angle and verti
                             # 2d: Filter2D, 7 states, flat road (eq 6-8). [default 3d]
 vehicle_profile: auto       # car: bicycle constraint yaw_rate = v tan(phi) / L (eq 1); skid: yaw rate free (a
                             # skid-steer robot turns on the spot); auto: car when a steering input exists. [default auto]
-frequency: 30.0             # [Hz] rate of odometry/filtered, TF and ~local_filters, in (0.1, 1000]. [default 30.0]
+frequency: 30.0             # [Hz] rate of odometry/filtered and TF, in [0.1, 1000]. [default 30.0]
+local_filters_frequency: 2.0  # [Hz] rate of ~local_filters (its readers are monitors), in [0.01, 1000]; never
+                            # above `frequency` (it goes out with an output tick). [default 2.0]
+wait_for_inputs: auto       # always: fuse only as far as every input that is delivering has reached, so that
+                            # the estimate does not depend on replay speed or machine load; never: fuse up to
+                            # the clock and re-filter late data (lowest output latency live); auto: always with
+                            # use_sim_time, else never. [default auto]
 map_frame: map              # frame of the estimate and of the HD map. [default map]
 odom_frame: odom            # TF map -> odom is published when base_link's parent is this frame, else
                             # map -> base_link; empty = always map -> base_link. [default odom]
@@ -34,9 +40,11 @@ motion:                     # process model (docs/MODEL.md); spectral densities 
   side_slip_psd: 0.01       # [m^2/s^3] body-lateral and body-vertical acceleration. [default 0.01]
   side_slip_time_constant: 0.5   # [s] the lateral/vertical body velocity relaxes to 0 with this. [default 0.5]
   yaw_accel_psd: 0.1        # [rad^2/s^3] skid: yaw acceleration (yaw-rate random walk). [default 0.1]
-  yaw_slip_psd: 0.01        # [rad^2/s^3] car: deviation of the yaw rate from the bicycle rate. [default 0.01]
-  yaw_slip_time_constant: 0.3    # [s] car: that deviation relaxes to 0 with this. [default 0.3]
-  steering_rate_psd: 0.01   # [rad^2/s] steering rate dphi/dt. [default 0.01]
+  yaw_slip_psd: 0.05        # [rad^2/s^3] car: deviation of the yaw rate from the bicycle rate (stationary
+                            # stddev sqrt(psd tau / 2) = 0.16 rad/s: steering latency, gain error, understeer;
+                            # docs/MODEL.md). [default 0.05]
+  yaw_slip_time_constant: 1.0    # [s] car: that deviation relaxes to 0 with this. [default 1.0]
+  steering_rate_psd: 0.1    # [rad^2/s] steering rate dphi/dt (urban turn-ins: 0.5 rad in about 1 s). [default 0.1]
   pitch_accel_psd: 0.0001   # [rad^2/s^3] 3d: deviation of the pitch rate from c0 v (eq 4). [default 0.0001]
   pitch_time_constant: 0.5  # [s] 3d: that deviation relaxes to 0 with this. [default 0.5]
   c1_psd: 1.0e-10           # [1/(m^4 s)] 3d: dc1/dt of the vertical clothoid (eq 3). [default 1e-10]
@@ -100,7 +108,7 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
 
 # One local filter per entry. Common keys:
 #   name (required, unique), type (required: gps | odometry | imu | steering | road_height | points3d |
-#   camera_points | camera_lines), topic (required), queue_size [msgs, default 50],
+#   camera_points | camera_lines), topic (required), queue_size [msgs, default 10000],
 #   gate_probability: chi-square quantile of the Mahalanobis gate in [0, 1), 0 disables [default 0.999],
 #   max_iterations: iterated linearization steps [1..20, default 1; 3 for camera_lines],
 #   fault_exclusion: exclude the filter while inconsistent with the master [default true],
@@ -114,18 +122,32 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
 #   Keep out_of_order_window > the largest latency + transport delay.
 # Per type (defaults in brackets):
 #   gps:      use_altitude [true in 3d, must be false in 2d], position_variance [m^2, 25.0: when the fix's
-#             covariance_type is UNKNOWN]
+#             covariance_type is UNKNOWN], estimate_bias [false: estimate the receiver's slowly varying
+#             position error (east, north, up) as Gauss-Markov states; without it a fix's error counts as
+#             white, and 10 fixes a second of a 0.5 m error correlated over a minute make the estimate
+#             overconfident], bias_stddev [m, 0.5: its stationary stddev], bias_time_constant [s, 60.0: its
+#             correlation time], bias_bound [m, 5.0: clamp]
 #   odometry: use_speed [true], use_yaw_rate [true], use_lateral_velocity [false], speed_variance [(m/s)^2, 0.01],
 #             yaw_rate_variance [(rad/s)^2, 0.001], lateral_velocity_variance [(m/s)^2, 0.01]
-#             (variances used where the twist covariance is zero = unknown)
+#             (variances used where the twist covariance is zero = unknown),
+#             estimate_scale [false: estimate the speed scale error s online, v_measured = (1 + s) v; applies to
+#             speed and lateral velocity; ~local_filters speed_scale], scale_stddev [0.02: prior stddev of s],
+#             scale_bound [0.1: |s - prior| clamp, in (0, 0.45]], scale_process_noise [1/s, 1e-8: random walk]
 #   imu:      use_yaw_rate [true], use_pitch_rate [true in 3d], use_longitudinal_accel [false], gravity [m/s^2,
 #             9.80665], yaw_rate_variance [0.001], pitch_rate_variance [0.001], accel_variance [(m/s^2)^2, 0.05]
 #             (where the covariance is zero), unmodelled_accel_variance [(m/s^2)^2, 0.5: the vehicle's own
-#             acceleration, which no state holds, added to the specific-force variance]
+#             acceleration, which no state holds, added to the specific-force variance],
+#             estimate_gyro_bias [false: estimate the yaw-rate bias b online, r_measured = r + b; ~local_filters
+#             gyro_bias], gyro_bias_stddev [rad/s, 0.01: prior stddev of b], gyro_bias_bound [rad/s, 0.1],
+#             gyro_bias_process_noise [(rad/s)^2/s, 1e-9: random walk]
+#   Calibration seeds: ~save_time_offsets writes `calibration_seeds: {input: value}` beside the time offsets
+#   (odometry: the scale factor 1 + s; imu: the bias [rad/s]); loaded over this file they are the priors.
 #   steering, road_height: no options (variances from the message; road_height needs model 3d)
 #   points3d: max_range [m, 60.0: landmarks this close to the sensor are association candidates when
 #             map_id = 0], max_candidates [30]
 #   camera_points, camera_lines: camera_info_topic (required), min_depth [m, 0.5], max_range [m, 60.0],
+#             rectified [true: detections in the rectified image; false: in the raw image, rectified with the
+#             CameraInfo's K, D, R, P (plumb_bob or rational_polynomial) before fusion, covariances propagated],
 #             max_candidates [30]; camera_lines also polyline_types [list, []: all types] and
 #             max_yaw_stddev [rad, 0 = never wait: lines wait while the heading stddev is larger, since a few
 #             degrees match a detection to the wrong segment of a curved polyline and the update converges to

@@ -1,12 +1,14 @@
 #include "dkff_localization/ros/localizer_core.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
 #include "dkff_localization/core/filter2d.h"
 #include "dkff_localization/core/filter3d.h"
+#include "dkff_localization/ros/camera_rectification.h"
 #include "dkff_localization/ros/message_checks.h"
 #include "dkff_localization/ros/road_surface.h"
 #include "dkff_localization/ros/state_output.h"
@@ -17,35 +19,34 @@ namespace {
 
 constexpr double kWarnPeriodS = 5.0;  ///< one warning per input and problem per this period [s]
 
+double steadySeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
 std::shared_ptr<const core::MotionModel> makeModel(const LocalizerParams& p) {
   if (p.is3d()) return std::make_shared<core::Filter3D>(p.motion);
   return std::make_shared<core::Filter2D>(p.motion);
 }
 
-// The vehicle model augmented with one offset state per input that estimates its time offset (issue 8).
-std::shared_ptr<const core::TimeOffsetMotionModel> makeTimeOffsetModel(const LocalizerParams& p) {
-  std::vector<core::TimeOffsetConfig> offsets;
-  for (const auto& in : p.inputs) {
-    if (in.estimate_time_offset) offsets.push_back(in.time_offset_estimation);
-  }
-  if (offsets.empty()) return nullptr;
-  return std::make_shared<core::TimeOffsetMotionModel>(makeModel(p), offsets);
-}
-
 }  // namespace
+
+std::shared_ptr<const core::MotionModel> makeVehicleModel(const LocalizerParams& p) { return makeModel(p); }
+
 
 LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<const tf2::BufferCore> tf,
                              LogSink log)
     : params_(params),
       tf_(std::move(tf)),
       log_(std::move(log)),
-      time_offsets_(makeTimeOffsetModel(params)),
+      time_offsets_(makeAugmentedModel(params)),
       dkff_(std::make_unique<core::Dkff>(
           time_offsets_ ? std::shared_ptr<const core::MotionModel>(time_offsets_) : makeModel(params), params.dkff)),
       initializer_(params.initialization,
                    time_offsets_ ? time_offsets_->base().index() : dkff_->motionModel().index()),
-      throttle_(params.inputs.size(), kWarnPeriodS) {
+      throttle_(params.inputs.size(), kWarnPeriodS),
+      watermark_(params.inputs.size(), steadySeconds()) {
   if (!tf_) throw std::invalid_argument("LocalizerCore needs a tf2 buffer");
+  int offsets = 0, calibrations = 0;  // in input order, as makeAugmentedModel() appends them
   for (const auto& in : params_.inputs) {
     InputSlot slot;
     slot.params = in;
@@ -57,11 +58,10 @@ LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<cons
     // centralized: one local filter for every input, i.e. a centralized EKF (docs/EVALUATION.md).
     const bool shared = params_.centralized && !inputs_.empty();
     slot.filter_id = shared ? inputs_.front().filter_id : dkff_->addLocalFilter(in.filter);
-    if (in.estimate_time_offset) {
-      int j = 0;
-      for (const auto& other : inputs_) j += other.offset_state >= 0 ? 1 : 0;
-      slot.offset_state = time_offsets_->offsetIndex(j);
-    }
+    if (in.estimate_time_offset) slot.offset_state = time_offsets_->offsetIndex(offsets++);
+    slot.num_calibration_states = numCalibrationStates(in);
+    if (slot.num_calibration_states > 0) slot.calibration_state = time_offsets_->calibrationIndex(calibrations);
+    calibrations += slot.num_calibration_states;
     inputs_.push_back(std::move(slot));
   }
   if (!params_.gps_origin.projection.empty()) {
@@ -102,6 +102,7 @@ InputContext LocalizerCore::context(const InputSlot& slot) const {
   ctx.map = map_cache_.get();
   ctx.geodetic = &geodetic_;
   ctx.intrinsics = slot.intrinsics;
+  ctx.raw_camera = slot.raw_camera;
   return ctx;
 }
 
@@ -227,8 +228,9 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     return;
   }
   holdUnassociable(slot, c, t_s, now_s);
+  if (wait_for_inputs_) watermark_.received(input, t_s, steadySeconds());
   for (auto& m : c.measurements) {
-    if (time_offsets_) core::wrapForTimeOffsets(m, time_offsets_, slot.offset_state);
+    wrapForAugmentedState(slot, m);
     if (!dkff_->addMeasurement(slot.filter_id, t_s, std::move(m))) {
       std::ostringstream s;
       s << "measurement dropped by the filter (time " << t_s << " s, filter time " << dkff_->time()
@@ -312,13 +314,15 @@ void LocalizerCore::addCameraInfo(std::size_t input, const sensor_msgs::CameraIn
   InputSlot& slot = inputs_.at(input);
   std::string problem;
   auto k = intrinsicsFromCameraInfo(msg, &problem);
-  if (!k) {
+  std::shared_ptr<const image_geometry::PinholeCameraModel> raw;  // rectified: false: rectifies the detections
+  if (!k || (!slot.params.rectified && !(raw = rawCameraModel(msg, &problem)))) {
     ++slot.stats.invalid;
     slot.stats.last_problem = "camera_info: " + problem;
     warn(slot, WarnKind::kCameraInfo, "CameraInfo rejected: " + problem, last_now_s_);
     return;
   }
   slot.intrinsics = k;
+  slot.raw_camera = raw;
 }
 
 void LocalizerCore::setMap(const HdMap& msg, const core::Vector3& region_center_m) {
@@ -348,6 +352,17 @@ void LocalizerCore::setMap(const HdMap& msg, const core::Vector3& region_center_
   map_cache_.set(snapshot, region_center_m);
 }
 
+void LocalizerCore::reset(const std::string& why) {
+  dkff_->reset();
+  initializer_.reset();
+  for (auto& slot : inputs_) {
+    slot.pending.clear(), slot.duplicates.clear();
+    if (slot.reinit) slot.reinit->reset();
+  }
+  watermark_.reset(steadySeconds());
+  log(LogLevel::kWarn, "reset: " + why);
+}
+
 void LocalizerCore::update(double now_s) {
   if (last_now_s_ >= 0.0 && now_s < last_now_s_ - params_.time_jump_threshold_s) {
     std::ostringstream s;
@@ -374,7 +389,7 @@ void LocalizerCore::update(double now_s) {
   }
 
   if (!initialized()) return;
-  dkff_->processUntil(now_s);
+  dkff_->processUntil(wait_for_inputs_ ? watermark_.fuseUntil(now_s, steadySeconds()) : now_s);
   if (!dkff_->state().allFinite() || !dkff_->covariance().allFinite()) {
     log(LogLevel::kError, "the estimate became non-finite");
     reset("non-finite estimate");
@@ -399,21 +414,6 @@ bool LocalizerCore::odometry(double t_s, nav_msgs::Odometry& out) const {
   return true;
 }
 
-void LocalizerCore::timeOffset(std::size_t input, double& offset_s, double& stddev_s) const {
-  const InputSlot& slot = inputs_.at(input);
-  offset_s = slot.params.time_offset_s;
-  stddev_s = 0.0;
-  if (slot.offset_state < 0) return;
-  if (!initialized()) {
-    stddev_s = slot.params.time_offset_estimation.prior_stddev_s;
-    offset_s += slot.params.time_offset_estimation.prior_s;
-    return;
-  }
-  const int k = slot.offset_state;
-  offset_s += dkff_->state()(k);
-  stddev_s = std::sqrt(std::max(dkff_->covariance()(k, k), 0.0));
-}
-
 LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const {
   LocalFilterStatusArray out;
   out.header.stamp = stamp;
@@ -435,7 +435,14 @@ LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const
     f.dropped_duplicate = slot.stats.dropped_duplicate;
     f.waiting = slot.stats.waiting;
     f.reinitializations = slot.stats.reinitializations;
-    timeOffset(static_cast<std::size_t>(&slot - inputs_.data()), f.time_offset, f.time_offset_stddev);
+    const std::size_t i = static_cast<std::size_t>(&slot - inputs_.data());
+    timeOffset(i, f.time_offset, f.time_offset_stddev);
+    f.speed_scale = 1.0;
+    double value = 0.0, stddev = 0.0;
+    if (calibration(i, value, stddev)) {
+      (slot.params.estimate_scale ? f.speed_scale : f.gyro_bias) = value;
+      (slot.params.estimate_scale ? f.speed_scale_stddev : f.gyro_bias_stddev) = stddev;
+    }
     out.filters.push_back(f);
   }
   return out;

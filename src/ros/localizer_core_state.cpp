@@ -87,16 +87,6 @@ bool LocalizerCore::setPose(const geometry_msgs::PoseWithCovarianceStamped& msg,
   return true;
 }
 
-void LocalizerCore::reset(const std::string& why) {
-  dkff_->reset();
-  initializer_.reset();
-  for (auto& slot : inputs_) {
-    slot.pending.clear(), slot.duplicates.clear();
-    if (slot.reinit) slot.reinit->reset();
-  }
-  log(LogLevel::kWarn, "reset: " + why);
-}
-
 double LocalizerCore::filterTime() const { return initialized() ? dkff_->time() : -1.0; }
 
 void LocalizerCore::holdUnassociable(InputSlot& slot, Conversion& c, double t_s, double now_s) {

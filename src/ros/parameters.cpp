@@ -124,6 +124,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.use_altitude = r.getBool("use_altitude", model_3d);
       if (p.use_altitude && !model_3d) r.fail("use_altitude", "the 2d model has no altitude state");
       p.position_variance_m2 = r.getPositive("position_variance", p.position_variance_m2);
+      loadCalibrationParams(r, p);
       break;
     case InputType::kOdometry:
       p.use_speed = r.getBool("use_speed", p.use_speed);
@@ -135,6 +136,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.speed_variance = r.getPositive("speed_variance", p.speed_variance);
       p.yaw_rate_variance = r.getPositive("yaw_rate_variance", p.yaw_rate_variance);
       p.lateral_velocity_variance = r.getPositive("lateral_velocity_variance", p.lateral_velocity_variance);
+      loadCalibrationParams(r, p);
       break;
     case InputType::kImu:
       p.use_yaw_rate = r.getBool("use_yaw_rate", p.use_yaw_rate);
@@ -152,6 +154,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
       p.pitch_rate_variance = r.getPositive("pitch_rate_variance", p.pitch_rate_variance);
       p.accel_variance = r.getPositive("accel_variance", p.accel_variance);
       p.unmodelled_accel_variance = r.getNonNegative("unmodelled_accel_variance", p.unmodelled_accel_variance);
+      loadCalibrationParams(r, p);
       break;
     case InputType::kSteering:
       break;
@@ -162,6 +165,7 @@ InputParams loadInputParams(const ParamReader& r, bool model_3d) {
     case InputType::kCameraLines:
       p.camera_info_topic = r.requireString("camera_info_topic");
       p.min_depth_m = r.getPositive("min_depth", p.min_depth_m);
+      p.rectified = r.getBool("rectified", p.rectified);
       [[fallthrough]];
     case InputType::kPoints3d:
       p.max_range_m = r.getPositive("max_range", p.max_range_m);
@@ -191,6 +195,9 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   p.model = r.getOneOf("model", p.model, {"2d", "3d"});
   p.vehicle_profile = r.getOneOf("vehicle_profile", p.vehicle_profile, {"auto", "car", "skid"});
   p.frequency_hz = r.getInRange("frequency", p.frequency_hz, 0.1, 1000.0);
+  p.local_filters_frequency_hz =
+      r.getInRange("local_filters_frequency", p.local_filters_frequency_hz, 0.01, 1000.0);
+  p.wait_for_inputs = r.getOneOf("wait_for_inputs", p.wait_for_inputs, {"auto", "always", "never"});
   p.map_frame = r.getString("map_frame", p.map_frame);
   if (p.map_frame.empty()) r.fail("map_frame", "must not be empty");
   p.odom_frame = r.getString("odom_frame", p.odom_frame);
@@ -246,6 +253,9 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   const ParamReader seeds = r.child("time_offset_seeds");
   applyTimeOffsetSeeds(seeds, p.inputs);
   collect(seeds);
+  const ParamReader calibration_seeds = r.child("calibration_seeds");
+  applyCalibrationSeeds(calibration_seeds, p.inputs);
+  collect(calibration_seeds);
   p.time_offsets_file = r.getString("time_offsets_file", p.time_offsets_file);
 
   const std::string& imu_name = p.initialization.heading_from_imu;

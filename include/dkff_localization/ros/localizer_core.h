@@ -23,6 +23,7 @@
 #include "dkff_localization/ros/geodetic.h"
 #include "dkff_localization/ros/initializer.h"
 #include "dkff_localization/ros/input_guard.h"
+#include "dkff_localization/ros/input_watermark.h"
 #include "dkff_localization/ros/inputs.h"
 #include "dkff_localization/ros/map_cache.h"
 #include "dkff_localization/ros/parameters.h"
@@ -45,6 +46,11 @@ struct InputStats {
   double last_lag_s = 0.0;             ///< receive time - stamp of the last message [s]
   std::string last_problem;
 };
+
+/// How many calibration states an input estimates (speed scale, gyro bias: 1; GPS bias: 2 or 3).
+int numCalibrationStates(const InputParams& in);
+/// The vehicle motion model of the parameters (Filter3D or Filter2D with their profile).
+std::shared_ptr<const core::MotionModel> makeVehicleModel(const LocalizerParams& p);
 
 class LocalizerCore {
  public:
@@ -87,8 +93,10 @@ class LocalizerCore {
   /// Filter time [s]: the stamp of the newest measurement processed (-1 before initialization).
   double filterTime() const;
 
-  /// Retries delayed messages, detects a jump back in time (reset), fuses everything up to now_s.
+  /// Retries delayed messages, detects a jump back in time (reset), fuses everything up to now_s (with
+  /// setWaitForInputs: only as far as every delivering input has reached, input_watermark.h).
   void update(double now_s);
+  void setWaitForInputs(bool wait) { wait_for_inputs_ = wait; }
 
   bool initialized() const;
   /// The fused estimate predicted to max(t_s, filter time); false before initialization.
@@ -98,6 +106,13 @@ class LocalizerCore {
   /// An input's current time offset [s] (time_offset + the online estimate) and the estimate's standard
   /// deviation [s] (0 for a fixed offset; the prior's before initialization).
   void timeOffset(std::size_t input, double& offset_s, double& stddev_s) const;
+  /// An input's online calibration (core/calibration.h, localizer_calibration.cpp): the odometry speed scale
+  /// factor 1 + s [-] or the IMU yaw-rate bias b [rad/s], and its standard deviation (the prior's before
+  /// initialization). False when the input estimates none.
+  bool calibration(std::size_t input, double& value, double& stddev) const;
+  /// A GPS input's estimated position error (east, north, up [m]; up 0 without use_altitude) and its
+  /// standard deviation. False when the input estimates none.
+  bool positionBias(std::size_t input, core::Vector3& bias_m, core::Vector3& stddev_m) const;
   /// ~local_filters content.
   LocalFilterStatusArray filterStatus(const ros::Time& stamp) const;
 
@@ -112,6 +127,7 @@ class LocalizerCore {
     InputParams params;
     int filter_id = -1;
     std::optional<core::PinholeIntrinsics> intrinsics;
+    std::shared_ptr<const image_geometry::PinholeCameraModel> raw_camera;  ///< rectified: false
     std::deque<Pending> pending;  ///< waiting for a transform
     InputStats stats;
     int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none
@@ -119,6 +135,8 @@ class LocalizerCore {
     std::optional<Reinitializer> reinit;  ///< GPS inputs: its track and inconsistency timer
     std::uint64_t used_seen = 0;          ///< the local filter's `used` at the last check ...
     double used_changed_s = -1e300;       ///< ... and when it last grew [s]
+    int calibration_state = -1;  ///< first state index of its calibration (calibration.h); -1: none
+    int num_calibration_states = 0;  ///< 1 (speed scale, gyro bias) or 2-3 (GPS east, north, up bias)
   };
 
   InputContext context(const InputSlot& slot) const;
@@ -137,6 +155,10 @@ class LocalizerCore {
   template <class Msg, class Fn>
   void submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert);
   void apply(std::size_t input, Conversion c, double now_s);
+  /// Wraps a measurement of the slot's input for the augmented state: its time offset, its calibration.
+  void wrapForAugmentedState(const InputSlot& slot, core::Measurement& m) const;
+  /// The vehicle model augmented with the inputs' online time offsets and calibrations; null when none.
+  static std::shared_ptr<const core::AugmentedMotionModel> makeAugmentedModel(const LocalizerParams& p);
   void maybeInitializeAtPose(double stamp_s);
   /// The yaw rate [rad/s] a measurement of an odometry or IMU input carries, if it uses one.
   static std::optional<double> yawRateOf(const InputParams& p, const core::Measurement& m);
@@ -149,8 +171,8 @@ class LocalizerCore {
   LocalizerParams params_;
   std::shared_ptr<const tf2::BufferCore> tf_;
   LogSink log_;
-  /// The augmented motion model when an input estimates its time offset online, else null (declared before
-  /// dkff_, which is built from it).
+  /// The augmented motion model when an input estimates its time offset or a calibration online, else null
+  /// (declared before dkff_, which is built from it).
   std::shared_ptr<const core::TimeOffsetMotionModel> time_offsets_;
   std::unique_ptr<core::Dkff> dkff_;
   std::vector<InputSlot> inputs_;
@@ -161,6 +183,8 @@ class LocalizerCore {
   WarningThrottle throttle_;  ///< per input and kind of problem
   std::uint64_t reinitializations_ = 0;
   double last_reinitialization_s_ = -1.0;
+  InputWatermark watermark_;
+  bool wait_for_inputs_ = false;
 };
 
 }  // namespace dkff_localization

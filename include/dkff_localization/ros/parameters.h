@@ -27,7 +27,7 @@ struct InputParams {
   std::string name;
   InputType type = InputType::kGps;
   std::string topic;
-  int queue_size = 50;
+  int queue_size = 10000;
   core::LocalFilterConfig filter;  ///< gate_probability, max_iterations, fault exclusion (name = `name`)
 
   // gps
@@ -57,11 +57,23 @@ struct InputParams {
   /// update converges to a wrong pose with a tight covariance. 0 = no wait (for a start at a known pose).
   double max_yaw_stddev_rad = 0.0;
   double min_depth_m = 0.5;               ///< [m] camera: points closer in front of the camera are not used
+  /// camera: the detections are in the rectified image; false: in the raw image, rectified with the
+  /// CameraInfo's K, D, R, P before fusion (camera_rectification.h)
+  bool rectified = true;
   int max_candidates = 30;                ///< association candidates per detection (nearest first)
   // every input (issue 8, docs/LATENCY.md)
   double time_offset_s = 0.0;             ///< [s] fixed offset: measurement time = stamp + time_offset
   bool estimate_time_offset = false;      ///< estimate a further offset d online (time_offset_estimation)
   core::TimeOffsetConfig time_offset_estimation;  ///< prior, bound, process noise of d
+  // online calibration states (calibration.h, calibration_params.cpp)
+  bool estimate_scale = false;            ///< odometry: estimate the speed scale error s, v_meas = (1 + s) v
+  core::CalibrationConfig scale_estimation{core::CalibrationKind::kSpeedScale, 0.0, 0.02, 0.1, 1e-8};
+  bool estimate_gyro_bias = false;        ///< imu: estimate the yaw-rate bias b [rad/s], r_meas = r + b
+  core::CalibrationConfig gyro_bias_estimation{core::CalibrationKind::kBias, 0.0, 0.01, 0.1, 1e-9};
+  /// gps: estimate the slowly varying position error (east, north and, with use_altitude, up [m]) as
+  /// Gauss-Markov states: stationary stddev, clamp, correlation time [s].
+  bool estimate_bias = false;
+  core::CalibrationConfig position_bias_estimation{core::CalibrationKind::kBias, 0.0, 0.5, 5.0, 0.0, 60.0};
 };
 
 /// How the filter starts (issue 3: first GPS fix with heading from motion, or a configured pose).
@@ -109,6 +121,10 @@ struct LocalizerParams {
   std::string model = "3d";               ///< "2d" (Filter2D, 7 states) or "3d" (Filter3D, 13 states)
   std::string vehicle_profile = "auto";   ///< "car", "skid", or "auto" (car when a steering input exists)
   double frequency_hz = 30.0;             ///< [Hz] output rate of odometry/filtered and TF
+  double local_filters_frequency_hz = 2.0;  ///< [Hz] rate of ~local_filters (at most frequency_hz)
+  /// "always": fuse only as far as every delivering input has reached (input_watermark.h), "never": up to the
+  /// clock, "auto": always with use_sim_time (the node; dkff_replay reads in order and treats it as never).
+  std::string wait_for_inputs = "auto";
   std::string map_frame = "map";
   std::string odom_frame = "odom";        ///< empty: always publish map -> base_link
   std::string base_frame = "base_link";
@@ -147,6 +163,12 @@ core::MotionParams loadMotionParams(const ParamReader& r);
 
 /// An input's time_offset and time_offset_estimation keys (src/ros/time_offset_params.cpp).
 void loadTimeOffsetParams(const ParamReader& r, InputParams& p);
+/// An odometry input's estimate_scale and an imu input's estimate_gyro_bias keys (calibration_params.cpp).
+void loadCalibrationParams(const ParamReader& r, InputParams& p);
+/// The top-level `calibration_seeds` struct {input name: value}, written by ~save_time_offsets beside the
+/// time offsets: an odometry input's speed scale factor (1 + s), an imu input's gyro bias [rad/s]; each seed
+/// replaces its input's calibration prior.
+void applyCalibrationSeeds(const ParamReader& seeds, std::vector<InputParams>& inputs);
 
 /// The top-level `time_offset_seeds` struct {input name: offset [s]} (a file written by ~save_time_offsets,
 /// time_offset_seeds.h): each seed replaces its input's time_offset. Seeds of names that are no input stay
