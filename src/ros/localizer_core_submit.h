@@ -3,17 +3,54 @@
 #pragma once
 
 #include <memory>
+#include <string>
 
+#include "dkff_localization/ros/input_guard.h"
 #include "dkff_localization/ros/localizer_core.h"
 
 namespace dkff_localization {
+
+template <class Msg>
+bool LocalizerCore::admit(InputSlot& slot, const Msg& msg, double now_s) {
+  const std::size_t n = arraySize(msg);
+  // Odometry's header frame is its pose's (odom): its sensor frame is child_frame_id. Steering and road height
+  // have no lever arm.
+  const InputType type = slot.params.type;
+  // A pose input's frame is the map's or one TF connects to it, not a lever arm.
+  const bool sensor_frame = type != InputType::kOdometry && type != InputType::kSteering &&
+                            type != InputType::kRoadHeight && type != InputType::kPose;
+  std::string problem = sensor_frame ? sensorFrameProblem(msg.header.frame_id, params_) : std::string();
+  if (n > static_cast<std::size_t>(params_.robustness.max_array_size)) {
+    // Dropped whole, before any copy or conversion: a huge array would block the callback and the memory.
+    ++slot.stats.too_large;
+    problem = std::to_string(n) + " elements, more than robustness/max_array_size = " +
+              std::to_string(params_.robustness.max_array_size);
+    ++slot.stats.invalid, slot.stats.last_problem = problem;
+    warn(slot, WarnKind::kTooLarge, "message dropped: " + problem, now_s);
+    return false;
+  }
+  if (!problem.empty()) {
+    ++slot.stats.invalid, slot.stats.last_problem = problem;
+    warn(slot, WarnKind::kRejected, "message rejected: " + problem, now_s);
+    return false;
+  }
+  // The same message twice would be fused twice (an overconfident estimate without a sign).
+  if (slot.duplicates.seenBefore(msg.header.stamp.toSec(), messageHash(msg))) {
+    ++slot.stats.dropped_duplicate;
+    slot.stats.last_problem = "duplicate of a message within the out-of-order window";
+    warn(slot, WarnKind::kDuplicate, "message dropped: " + slot.stats.last_problem, now_s);
+    return false;
+  }
+  return true;
+}
 
 template <class Msg, class Fn>
 void LocalizerCore::submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert) {
   InputSlot& slot = inputs_.at(input);
   const double stamp_s = msg.header.stamp.toSec();
   received(slot, stamp_s, now_s);
-  const std::string stamp_problem = stampProblem(slot, stamp_s, now_s);
+  if (!admit(slot, msg, now_s)) return;
+  const std::string stamp_problem = stampProblem(stamp_s, now_s);
   if (!stamp_problem.empty()) {
     apply(input, Conversion::invalid(stamp_problem), now_s);
     return;
