@@ -180,26 +180,18 @@ void Localizer::subscribeInputs() {
         subscribers_.push_back(subscribeInput<ImageLineArray>(i, &LocalizerCore::addCameraLines));
         break;
       case InputType::kPose:
-        subscribers_.push_back(subscribeInput<geometry_msgs::PoseWithCovarianceStamped>(
-            nh_, in.topic, in.queue_size, [=](const auto& m) {
-              std::lock_guard<std::mutex> lock(mutex_);
-              core_->addPose(i, m, now());
-            }));
+        subscribers_.push_back(
+            subscribeInput<geometry_msgs::PoseWithCovarianceStamped>(i, &LocalizerCore::addPose));
         break;
       case InputType::kTwist:
+        subscribers_.push_back(subscribeInput<geometry_msgs::TwistWithCovarianceStamped>(i, &LocalizerCore::addTwist));
+        break;
       case InputType::kGpsVelocity:
-        subscribers_.push_back(subscribeInput<geometry_msgs::TwistWithCovarianceStamped>(
-            nh_, in.topic, in.queue_size, [=, type = in.type](const auto& m) {
-              std::lock_guard<std::mutex> lock(mutex_);
-              if (type == InputType::kTwist) core_->addTwist(i, m, now());
-              else core_->addGpsVelocity(i, m, now());
-            }));
+        subscribers_.push_back(
+            subscribeInput<geometry_msgs::TwistWithCovarianceStamped>(i, &LocalizerCore::addGpsVelocity));
         break;
       case InputType::kGnssHeading:
-        subscribers_.push_back(subscribeInput<sensor_msgs::Imu>(nh_, in.topic, in.queue_size, [=](const auto& m) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          core_->addGnssHeading(i, m, now());
-        }));
+        subscribers_.push_back(subscribeInput<sensor_msgs::Imu>(i, &LocalizerCore::addGnssHeading));
         break;
     }
     if (!inputs[i].camera_info_topic.empty()) {

@@ -1,4 +1,4 @@
-// Fault detection and exclusion (DESIGN.md section 3): the local-vs-master statistic, the monitor's timers, a
+// Fault detection and exclusion (docs/MODEL.md): the local-vs-master statistic, the monitor's timers, a
 // biased GPS excluded and re-admitted while another GPS supports the master, and a persistent GPS offset
 // eventually accepted when nothing else measures position.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// THE core property (DESIGN.md section 3): in the linear Gaussian case the DKFF (local filters eq 19/20 with
+// THE core property (docs/MODEL.md): in the linear Gaussian case the DKFF (local filters eq 19/20 with
 // the master prior fed back, master eq 21 over the contributing filters) equals the centralized Kalman filter
 // that processes the same measurements, for 1-6 local filters with random asynchronous availability.
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Gated nearest-neighbour association of a detection to one of several candidate map elements, in measurement
 // space: the candidate with the smallest Mahalanobis distance inside the gate wins; a detection with two or
-// more candidates inside the gate is ambiguous and not used (DESIGN.md section 3).
+// more candidates inside the gate is ambiguous and not used (docs/MODEL.md).
 #pragma once
 
 #include <vector>

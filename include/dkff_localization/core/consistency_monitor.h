@@ -1,4 +1,4 @@
-// Sensor-level fault detection of one local filter (DESIGN.md section 3, beyond the paper): a windowed NIS
+// Sensor-level fault detection of one local filter (docs/MODEL.md section 6, beyond the paper): a windowed NIS
 // average, and the chi-square test of the local posterior against the master prior, x_i - m ~ N(0, M - P_i).
 // A filter inconsistent for exclusion_time_s without interruption is excluded from the fusion (it keeps
 // updating to monitor itself) and re-admitted after readmission_time_s without interruption of consistency.

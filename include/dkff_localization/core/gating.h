@@ -1,5 +1,5 @@
 // Chi-square quantiles and the Mahalanobis gate of a measurement innovation (the "gated" in gated nearest
-// neighbour, DESIGN.md section 3).
+// neighbour, docs/MODEL.md section 5).
 #pragma once
 
 #include <vector>

@@ -1,5 +1,5 @@
 // WGS84 latitude/longitude/altitude -> map frame (ENU metres), with the map's projection and origin
-// (DESIGN.md section 5, common conventions):
+// (docs/NODE.md, GPS):
 //   "utm":             UTM easting/northing in the origin's zone minus those of the origin (what lanelet2's
 //                      UtmProjector(Origin(lat, lon)) does), z = altitude - origin altitude;
 //   "local_cartesian": GeographicLib::LocalCartesian ENU tangent plane at the origin.

@@ -28,7 +28,7 @@
 
 namespace dkff_localization {
 
-/// Topic and service names (relative, remappable; DESIGN.md section 5).
+/// Topic and service names (relative, remappable; docs/NODE.md).
 namespace names {
 constexpr const char* kOdometryOutput = "odometry/filtered";
 constexpr const char* kPoseOutput = "pose";  ///< the pose of odometry/filtered (robot_localization's `pose`)

@@ -1,4 +1,4 @@
-"""Simulator measurement records -> ROS messages (the topic contract of DESIGN.md section 5)."""
+"""Simulator measurement records -> ROS messages (the topic contract of docs/NODE.md and docs/SIMULATOR.md)."""
 import numpy as np
 import rospy
 from geometry_msgs.msg import Point, Quaternion, TransformStamped

@@ -1,4 +1,4 @@
-// Which segment of a lane-marking polyline a detected image line segment belongs to (DESIGN.md, lines).
+// Which segment of a lane-marking polyline a detected image line segment belongs to (docs/MODEL.md, camera lines).
 #pragma once
 
 #include <array>
