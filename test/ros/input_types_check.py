@@ -138,7 +138,8 @@ class InputTypes(unittest.TestCase):
         e = self._estimate()
         self.assertLess(math.hypot(e[0] - target[0], e[1] - target[1]), 0.1, "estimate %s" % (e,))
         self.assertLess(abs(e[2] - YAW), 0.05)
-        self.assertGreater(self._counter("pose_absolute", "used"), 0)
+        # ~local_filters comes at local_filters_frequency (2 Hz): wait for a status after the update.
+        self.assertTrue(wait_for(lambda: self._counter("pose_absolute", "used") > 0, 5.0), "pose not counted")
 
     def _drive(self, publish, duration_s=3.0, speed=1.0):
         """Publishes publish(s, speed) at 10 Hz for duration_s (s: distance so far [m]), then returns the
