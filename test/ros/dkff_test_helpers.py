@@ -67,3 +67,42 @@ def hesse_line(a_map, b_map, base_xy_yaw, camera_in_base, fx, fy, cx, cy):
         rho, gamma = -rho, gamma + math.pi
     gamma = math.atan2(math.sin(gamma), math.cos(gamma))
     return rho, gamma, [pixels[0][0], pixels[0][1], pixels[1][0], pixels[1][1]]
+
+
+class LocalizerWatch:
+    """The localizer's outputs as a test sees them: the newest odometry/filtered and the newest ~local_filters
+    status per input (rospy must be initialized)."""
+
+    def __init__(self, node="/dkff_localization"):
+        import threading
+        import rospy
+        from dkff_localization.msg import LocalFilterStatusArray
+        from nav_msgs.msg import Odometry
+        self.lock = threading.Lock()
+        self.last = None
+        self.status = {}
+        rospy.Subscriber("odometry/filtered", Odometry, self._on_odom, queue_size=100)
+        rospy.Subscriber(node + "/local_filters", LocalFilterStatusArray, self._on_status, queue_size=10)
+
+    def _on_odom(self, msg):
+        with self.lock:
+            self.last = msg
+
+    def _on_status(self, msg):
+        with self.lock:
+            self.status = {f.name: f for f in msg.filters}
+
+    def estimate(self):
+        """(x, y, yaw) of the newest output, None before the first."""
+        with self.lock:
+            m = self.last
+        if m is None:
+            return None
+        p = m.pose.pose.position
+        return p.x, p.y, yaw_of(m.pose.pose.orientation)
+
+    def counter(self, name, field):
+        """A field of input `name`'s newest status; -1 before the first status."""
+        with self.lock:
+            f = self.status.get(name)
+        return getattr(f, field) if f is not None else -1

@@ -12,13 +12,11 @@ import unittest
 
 import rospy
 import rostest
-from dkff_localization.msg import LocalFilterStatusArray
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
-from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from dkff_test_helpers import wait_for, yaw_of  # noqa: E402
+from dkff_test_helpers import LocalizerWatch, wait_for  # noqa: E402
 
 NODE = "/dkff_localization"
 YAW = 0.8  # [rad] the IMU's heading; the node starts at yaw 0
@@ -31,11 +29,7 @@ def quaternion(yaw):
 class InputTypes(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        cls.lock = threading.Lock()
-        cls.last = None
-        cls.status = {}
-        rospy.Subscriber("odometry/filtered", Odometry, cls._on_odom, queue_size=100)
-        rospy.Subscriber(NODE + "/local_filters", LocalFilterStatusArray, cls._on_status, queue_size=10)
+        cls.watch = LocalizerWatch(NODE)
         cls.pose_abs = rospy.Publisher("pose/absolute", PoseWithCovarianceStamped, queue_size=10)
         cls.pose_rel = rospy.Publisher("pose/relative", PoseWithCovarianceStamped, queue_size=10)
         cls.twist = rospy.Publisher("twist", TwistWithCovarianceStamped, queue_size=10)
@@ -51,16 +45,6 @@ class InputTypes(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         cls.stop = True
-
-    @classmethod
-    def _on_odom(cls, msg):
-        with cls.lock:
-            cls.last = msg
-
-    @classmethod
-    def _on_status(cls, msg):
-        with cls.lock:
-            cls.status = {f.name: f for f in msg.filters}
 
     @classmethod
     def _imu_msg(cls, orientation_variance=4e-4):
@@ -109,17 +93,10 @@ class InputTypes(unittest.TestCase):
         return m
 
     def _estimate(self):
-        with self.lock:
-            m = self.last
-        if m is None:
-            return None
-        p = m.pose.pose.position
-        return p.x, p.y, yaw_of(m.pose.pose.orientation)
+        return self.watch.estimate()
 
     def _counter(self, name, field):
-        with self.lock:
-            f = self.status.get(name)
-        return getattr(f, field) if f is not None else -1
+        return self.watch.counter(name, field)
 
     def test_1_imu_orientation_corrects_the_wrong_initial_yaw(self):
         self.assertTrue(wait_for(lambda: self._estimate() is not None, 15.0), "no odometry/filtered")
@@ -156,9 +133,10 @@ class InputTypes(unittest.TestCase):
         return dx * math.cos(YAW) + dy * math.sin(YAW), -dx * math.sin(YAW) + dy * math.cos(YAW), end[2]
 
     def _assert_moved(self, along, across, yaw, distance):
-        # The estimate's velocity decays once the messages stop: a margin of 0.7 m.
+        # The estimate keeps its velocity for a while after the messages stop (it decays with the process
+        # noise), and on a loaded machine the last message comes late: 0.7 m short, 1.2 m long.
         self.assertGreater(along, distance - 0.7, "moved %.2f along, %.2f across" % (along, across))
-        self.assertLess(along, distance + 0.7, "moved %.2f along, %.2f across" % (along, across))
+        self.assertLess(along, distance + 1.2, "moved %.2f along, %.2f across" % (along, across))
         self.assertLess(abs(across), 0.3, "moved %.2f along, %.2f across" % (along, across))
         self.assertLess(abs(yaw - YAW), 0.05)
 

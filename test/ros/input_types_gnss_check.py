@@ -11,13 +11,11 @@ import unittest
 
 import rospy
 import rostest
-from dkff_localization.msg import LocalFilterStatusArray
 from geometry_msgs.msg import TwistWithCovarianceStamped
-from nav_msgs.msg import Odometry
 from sensor_msgs.msg import Imu
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from dkff_test_helpers import wait_for, yaw_of  # noqa: E402
+from dkff_test_helpers import LocalizerWatch, wait_for  # noqa: E402
 
 NODE = "/dkff_localization"
 YAW = 0.8  # [rad] the antennas' heading; the node starts at yaw 0
@@ -27,12 +25,9 @@ class InputTypesGnss(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         cls.lock = threading.Lock()
-        cls.last = None
-        cls.status = {}
+        cls.watch = LocalizerWatch(NODE)
         cls.velocity = (0.0, 0.0)
         cls.stop = False
-        rospy.Subscriber("odometry/filtered", Odometry, cls._on_odom, queue_size=100)
-        rospy.Subscriber(NODE + "/local_filters", LocalFilterStatusArray, cls._on_status, queue_size=10)
         cls.heading = rospy.Publisher("gnss/heading", Imu, queue_size=10)
         cls.vel = rospy.Publisher("gps/velocity", TwistWithCovarianceStamped, queue_size=10)
         wait_for(lambda: cls.heading.get_num_connections() > 0 and cls.vel.get_num_connections() > 0, 15.0)
@@ -43,16 +38,6 @@ class InputTypesGnss(unittest.TestCase):
     @classmethod
     def tearDownClass(cls):
         cls.stop = True
-
-    @classmethod
-    def _on_odom(cls, msg):
-        with cls.lock:
-            cls.last = msg
-
-    @classmethod
-    def _on_status(cls, msg):
-        with cls.lock:
-            cls.status = {f.name: f for f in msg.filters}
 
     @staticmethod
     def heading_msg(yaw, variance=1e-4):
@@ -87,17 +72,10 @@ class InputTypesGnss(unittest.TestCase):
             rate.sleep()
 
     def _estimate(self):
-        with self.lock:
-            m = self.last
-        if m is None:
-            return None
-        p = m.pose.pose.position
-        return p.x, p.y, yaw_of(m.pose.pose.orientation)
+        return self.watch.estimate()
 
     def _counter(self, name, field):
-        with self.lock:
-            f = self.status.get(name)
-        return getattr(f, field) if f is not None else -1
+        return self.watch.counter(name, field)
 
     def test_1_heading_corrects_the_wrong_initial_yaw(self):
         self.assertTrue(wait_for(lambda: self._estimate() is not None, 15.0), "no odometry/filtered")
