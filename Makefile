@@ -12,7 +12,7 @@ SOURCE_WS := source $(WS)/devel/setup.bash
 CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DDKFF_PYDEPS_DIR=$(BUILD)/pydeps -j$(JOBS)
 
-.PHONY: all setup link-ws build test test-quick test-core test-ros test-python lint colcon-check install-check benchmark demo evaluate fuzz clean
+.PHONY: all setup link-ws build test test-quick test-multihost test-core test-ros test-python lint colcon-check install-check benchmark demo evaluate fuzz clean
 
 all: build
 
@@ -64,6 +64,13 @@ test-quick: build lint
 	$(SOURCE_WS) && cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
 	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
+
+# The multi-host tests that are not yet reliable enough for CI (docs/ROBUSTNESS.md, guarantees 21 and 22):
+# the link cut (a lock-out after the cut in some runs) and delay/loss (1.14-1.26x of the nominal RMSE against
+# the 1.2x bound, depending on the machine's load). As root.
+test-multihost: build
+	$(SOURCE_WS) && rostest dkff_localization multihost_link_cut.test && \
+	  rostest dkff_localization multihost_delay_loss.test
 
 lint: setup link-ws
 	catkin_lint --strict -W1 $(WS)/src/dkff_localization

@@ -2,6 +2,9 @@
 # GPS, wheel odometry, a 1 kHz IMU and a camera with 200 landmark detections per frame at 30 Hz
 # (src/dkff_localization/robustness/load.py). Queue sizes are the defaults.
 model: 3d
+# The fusion lag is read from every ~local_filters status (src/dkff_localization/robustness/load.py): at the
+# output rate, as scripts/load_test needs it, not the 2 Hz default for monitors.
+local_filters_frequency: 30.0
 initialization:
   mode: gps
 map:
