@@ -97,7 +97,7 @@ TEST(Filter2D, ReverseDrivingTurnsTheOtherWay) {
   Vector x = Vector::Zero(7);
   x(i.vx) = -3.0, x(i.phi) = 0.2;  // reversing with the wheels turned left
   Matrix F, Q;
-  f.predict(x, 5.0, F, Q);
+  f.predict(x, 20.0 * f.params().yaw_slip_time_constant_s, F, Q);  // the yaw slip has relaxed
   EXPECT_LT(x(i.yaw_rate), 0.0);
   EXPECT_NEAR(x(i.yaw_rate), -3.0 * std::tan(0.2) / 2.7, 1e-6);
   EXPECT_LT(x(i.vx) * std::cos(x(i.yaw)) + x(i.vy) * std::sin(x(i.yaw)), 0.0);  // still backwards
