@@ -27,9 +27,12 @@ double threadCpuSeconds() {
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
+constexpr const char* kUsage =
+    "usage: detector_benchmark --camera camera.yml [--repeat N] [--csv out.csv] [--params p.yml] image...\n"
+    "CPU per frame of the lane-marking detector on one thread (scripts/benchmark_detector drives it).\n";
+
 int usage() {
-  std::cerr << "usage: detector_benchmark --camera camera.yml [--repeat N] [--csv out.csv] [--params p.yml] "
-               "image...\n";
+  std::cerr << kUsage;
   return 2;
 }
 
@@ -41,6 +44,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> images;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--help" || a == "-h") {
+      std::cout << kUsage;
+      return 0;
+    }
     if ((a == "--camera" || a == "--csv" || a == "--repeat" || a == "--params") && i + 1 >= argc) return usage();
     if (a == "--camera") {
       camera_file = argv[++i];

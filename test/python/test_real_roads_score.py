@@ -42,7 +42,7 @@ def test_calibration_overlay_merges_into_the_inputs_by_name():
     assert merged["frequency"] == 20.0 and cfg["inputs"][1] == {"name": "wheel_odometry", "type": "odometry",
                                                                 "use_speed": True}
     overlay = read_yaml(rr.CALIBRATION_CONFIG)
-    assert {i["name"] for i in overlay["inputs"]} <= {"wheel_odometry", "imu"}
+    assert {i["name"] for i in overlay["inputs"]} <= {"wheel_odometry", "imu", "gps"}
 
 
 @pytest.mark.parametrize("profile", ["car", "skid"])

@@ -21,9 +21,14 @@ def libexec_dir():
     return found[0] if found else None
 
 
+def is_test_binary(name):
+    """The gtest executables that `catkin_make tests` puts beside the package's own (test_*, ros_test_*, ...)."""
+    return name.startswith("test_") or "_test_" in name
+
+
 LIBEXEC = libexec_dir()
 INSTALLED = sorted(f for f in os.listdir(LIBEXEC) if os.path.isfile(os.path.join(LIBEXEC, f))
-                   and os.access(os.path.join(LIBEXEC, f), os.X_OK)) if LIBEXEC else []
+                   and os.access(os.path.join(LIBEXEC, f), os.X_OK) and not is_test_binary(f)) if LIBEXEC else []
 needs_ws = pytest.mark.skipif(LIBEXEC is None, reason="no dkff_localization workspace sourced (devel/setup.bash)")
 
 

@@ -82,6 +82,11 @@ class RendererNode:
 
 
 def main():
+    if "--help" in sys.argv[1:] or "-h" in sys.argv[1:]:  # before init_node, which waits for a master
+        print("usage: rosrun dkff_localization camera_renderer [_config_file:=sim.yaml] [_seed:=N] ...\n"
+              "Renders the simulated drive's camera images (sensor_msgs/Image) from the simulator's\n"
+              "configuration and CameraInfo (docs/SIMULATOR.md).")
+        return
     rospy.init_node("camera_renderer")
     try:
         from .node import package_dir
