@@ -71,3 +71,25 @@ TEST(Point3dSensor, NonFiniteLandmarkIsRejected) {
   Matrix H;
   EXPECT_FALSE(model.evaluate(Vector::Zero(13), StateIndex::filter3d(), h, H));
 }
+
+TEST(Point3dSensor, AugmentedStateOfAnySize) {
+  // The association guard evaluates the candidates at the fused state, time offsets and calibrations
+  // included: the vehicle columns as with the vehicle state alone, zero columns for the rest.
+  const StateIndex base = StateIndex::filter3d();
+  Vector x = Vector::Zero(base.size);
+  x(base.x) = 100, x(base.y) = -20, x(base.yaw) = 0.7, x(base.alpha) = 0.05;
+  const Point3dSensor model(Isometry3::Identity(), Vector3(110, -15, 2));
+  Vector h0, h;
+  Matrix H0, H;
+  ASSERT_TRUE(model.evaluate(x, base, h0, H0));
+  for (int size : {19, 50}) {
+    StateIndex idx = base;
+    idx.size = size;
+    Vector xa = Vector::Constant(size, 0.2);
+    xa.head(base.size) = x;
+    ASSERT_TRUE(model.evaluate(xa, idx, h, H)) << size;
+    EXPECT_TRUE(h.isApprox(h0));
+    EXPECT_TRUE(H.leftCols(base.size).isApprox(H0));
+    EXPECT_TRUE(H.rightCols(size - base.size).isZero());
+  }
+}

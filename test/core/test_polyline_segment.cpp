@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "camera_fixture.h"
+#include "dkff_localization/core/measurements/camera_line.h"
 #include "dkff_localization/core/measurements/polyline_segment.h"
 
 using namespace dkff_localization::core;
@@ -144,4 +145,39 @@ TEST(PolylineSegment, ToleratesAPriorOffsetUpToTheBand) {
   ASSERT_TRUE(near.has_value());
   EXPECT_EQ(near->index, 4);
   EXPECT_FALSE(selectPolylineSegment(line, *cam, x, idx, shifted(40.0), 30.0).has_value());
+}
+
+// The converters choose segments and rank candidates at the fused estimate, whose state is the vehicle's
+// followed by the online time offsets and calibrations (13 + 1 + 1 + 1 + 3 = 19 entries for a 3D filter
+// with a GPS time offset, odometry scale, gyro bias and GPS bias). A size bound in the models once dropped
+// every lane line of such a configuration without a count.
+TEST(PolylineSegment, AugmentedStatesOfAnySizeGiveTheSameSegmentAndLine) {
+  const auto cam = testCamera();
+  const StateIndex base = StateIndex::filter3d();
+  const Vector x = vehicleState(base);
+  const auto line = marking(x, base, kVertices);
+  const Isometry3 map_T_base = VehiclePose::fromState(x, base).mapTBase();
+  const auto e = endpoints(rawPixel(*cam, x, base, map_T_base * Vector3(14, 3, 0)),
+                           rawPixel(*cam, x, base, map_T_base * Vector3(17, 3, 0)));
+  const auto expected = selectPolylineSegment(line, *cam, x, base, e);
+  ASSERT_TRUE(expected.has_value());
+  Vector h0;
+  Matrix H0;
+  ASSERT_TRUE(CameraLine(cam, expected->a_map_m, expected->b_map_m).evaluate(x, base, h0, H0));
+  for (int extra : {6, 30, 60}) {
+    StateIndex idx = base;
+    idx.size = base.size + extra;
+    Vector xa = Vector::Constant(idx.size, 0.01);
+    xa.head(base.size) = x;
+    const auto chosen = selectPolylineSegment(line, *cam, xa, idx, e);
+    ASSERT_TRUE(chosen.has_value()) << idx.size << " states";
+    EXPECT_EQ(chosen->index, expected->index);
+    Vector h;
+    Matrix H;
+    ASSERT_TRUE(CameraLine(cam, chosen->a_map_m, chosen->b_map_m).evaluate(xa, idx, h, H)) << idx.size;
+    EXPECT_TRUE(h.isApprox(h0));
+    ASSERT_EQ(H.cols(), idx.size);
+    EXPECT_TRUE(H.leftCols(base.size).isApprox(H0));
+    EXPECT_TRUE(H.rightCols(extra).isZero());
+  }
 }

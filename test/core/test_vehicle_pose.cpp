@@ -79,4 +79,11 @@ TEST(VehiclePose, RejectsStatesOfTheWrongSizeOrNotFinite) {
   StateIndex no_pose;  // a layout without a horizontal pose
   no_pose.size = 3;
   EXPECT_FALSE(isUsableState(Vector::Zero(3), no_pose));
+  // Vehicle states followed by time offsets and calibrations: any size, as long as x matches the layout.
+  StateIndex augmented = idx;
+  augmented.size = 19;
+  EXPECT_TRUE(isUsableState(Vector::Zero(19), augmented));
+  augmented.size = 70;
+  EXPECT_TRUE(isUsableState(Vector::Zero(70), augmented));
+  EXPECT_FALSE(isUsableState(Vector::Zero(69), augmented));
 }

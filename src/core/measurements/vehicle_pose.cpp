@@ -50,7 +50,7 @@ void VehiclePose::toBaseJacobian(const Vector3& X_map_m, Eigen::Ref<Matrix> J) c
 bool isUsableState(const Vector& x, const StateIndex& idx) {
   // Every layout the models accept has a horizontal pose; z and alpha are optional (0 when absent).
   const bool has_pose = StateIndex::has(idx.x) && StateIndex::has(idx.y) && StateIndex::has(idx.yaw);
-  return has_pose && idx.size <= kMaxStateSize && x.size() == idx.size && x.allFinite();
+  return has_pose && x.size() == idx.size && x.allFinite();
 }
 
 }  // namespace core

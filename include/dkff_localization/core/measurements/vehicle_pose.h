@@ -34,12 +34,17 @@ struct VehiclePose {
   void toBaseJacobian(const Vector3& X_map_m, Eigen::Ref<Matrix> J) const;
 };
 
-/// Largest state size the measurement models accept (Filter3D has 13): bounds stack-allocated Jacobians.
-constexpr int kMaxStateSize = 16;
-/// A 3 x state-size Jacobian that lives on the stack.
-using PointJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxStateSize>;
+/// States up to this size are memoized by the camera projection cache (Filter3D has 13; the online time
+/// offsets and calibrations append states after it). A larger state is projected without the cache: the
+/// models accept a state of any size.
+constexpr int kMaxStateSize = 32;
+/// A 3 x state-size Jacobian (any state size: a bound here once made every camera model refuse the
+/// calibrated 3D state of 19 entries).
+using PointJacobian = Eigen::Matrix<double, 3, Eigen::Dynamic>;
 
-/// True when x has the layout's size and only finite entries (every model checks this first).
+/// True when x has the layout's size, the layout a horizontal pose and x only finite entries (every model
+/// checks this first). Any size: the converters evaluate the models at the augmented state (vehicle states
+/// followed by time offsets and calibrations), whose size grows with the configuration.
 bool isUsableState(const Vector& x, const StateIndex& idx);
 
 }  // namespace core
