@@ -28,7 +28,10 @@ inputs:
     topic: imu/data
     use_yaw_rate: true
     use_pitch_rate: true
-    use_longitudinal_accel: true
+    # Not the specific force: its x component is g sin(alpha) + dv/dt and no state holds dv/dt. Fused as
+    # white noise at 100 Hz, each acceleration from 0 to v reads as a climb of v^2 / 2g (3.3 m at 8 m/s):
+    # the height drifted 2-3 m, which put every lane line off its marking.
+    use_longitudinal_accel: false
   - name: steering
     type: steering
     topic: vehicle/steering_angle
