@@ -19,9 +19,15 @@ inputs:
     type: odometry
     topic: wheel/odom
     use_lateral_velocity: true
+    # A car's wheel speed is off by its tyre radius (0.5-1 %): estimated online (docs/EVALUATION.md "Real
+    # roads": on the realistic demo-town drive the RMSE falls from 0.17 m to 0.05 m; unchanged without error).
+    estimate_scale: true
+    scale_stddev: 0.02         # prior stddev of the scale factor
   - name: imu
     type: imu
     topic: imu/data
+    estimate_gyro_bias: true   # the yaw-rate bias of a MEMS gyro (about 0.003 rad/s), estimated online
+    gyro_bias_stddev: 0.01     # [rad/s] prior stddev
     # Not the specific force: its x component is g sin(alpha) + dv/dt, and no state holds dv/dt. The demo
     # drive accelerates at 1 m/s^2 for 4-5 s (= 5.8 deg of climb angle) and brakes at 2 m/s^2; fused as white
     # noise at 100 Hz that pulls the climb angle off by degrees with a 0.3 deg sigma (position NEES in the
