@@ -19,8 +19,8 @@ inputs:
     type: odometry
     topic: wheel/odom
     use_lateral_velocity: true
-    # A car's wheel speed is off by its tyre radius (0.5-1 %): estimated online (docs/EVALUATION.md "Real
-    # roads": on the realistic demo-town drive the RMSE falls from 0.17 m to 0.05 m; unchanged without error).
+    # A car's wheel speed is off by its tyre radius (0.5-1 %): estimated online, as the evaluation on the
+    # realistic scenario does (docs/EVALUATION.md "Real roads"); a state near 0 costs nothing without an error.
     estimate_scale: true
     scale_stddev: 0.02         # prior stddev of the scale factor
   - name: imu
