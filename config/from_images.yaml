@@ -24,7 +24,11 @@ inputs:
     topic: imu/data
     use_yaw_rate: true
     use_pitch_rate: true
-    use_longitudinal_accel: true
+    # Not the specific force (as config/full_sensor_suite.yaml): its x component is g sin(alpha) + dv/dt and no
+    # state holds dv/dt, so braking for a bend reads as a climb angle of degrees with a tenth-degree sigma. The
+    # camera then sits a metre too high, every lane line misses its prediction and the few that pass the gate
+    # pull the estimate sideways along the one direction a single line cannot see (lateral offset / height).
+    use_longitudinal_accel: false
   - name: detected_lane_lines
     type: camera_lines
     topic: camera/detected_lines

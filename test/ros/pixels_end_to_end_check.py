@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""rostest (test/pixels/pixels_end_to_end.test): rendered images -> lane-marking detector -> localizer. Waits for
+"""rostest (test/ros/pixels_end_to_end.test): rendered images -> lane-marking detector -> localizer. Waits for
 the drive to end, then asserts for the localizer on detected lines: lateral RMSE <= 0.15 m and a mean
-position NEES per degree of freedom <= 3 after the lead-in, and that the detector published lines which the
-localizer's camera filter used. Prints the same figures for the localizer on the simulator's ideal lines."""
+position NEES per degree of freedom <= 3 after the lead-in, and that its camera filter fused at least
+MIN_USED_FRACTION of the detected lines (GPS alone stays within the RMSE bound on this drive, so the bound
+says little unless the lines are in the estimate). Prints the same figures for the localizer on the
+simulator's ideal lines."""
 import sys
 import time
 import unittest
@@ -21,6 +23,7 @@ LEAD_IN_S = 8.0
 LATERAL_MAX_M = 0.15
 NEES_PER_DOF_MAX = 3.0
 START_TIME_S = 1000.0
+MIN_USED_FRACTION = 0.4
 
 
 class PixelsEndToEndTest(unittest.TestCase):
@@ -53,7 +56,9 @@ class PixelsEndToEndTest(unittest.TestCase):
         time.sleep(1.0)
         print(f"pixels_end_to_end: {lines[0]} detection messages, {lines[1]} lines; camera filter updates {used}")
         self.assertGreater(lines[0], 10, "the detector published (almost) nothing")
-        self.assertGreater(sum(used.values()), 0, "the localizer never fused a detected line")
+        fused = used.get("detected_lane_lines", 0)
+        self.assertGreaterEqual(fused, MIN_USED_FRACTION * lines[1],
+                                f"the localizer fused {fused} of {lines[1]} detected lines")
         figures = {}
         for name, rec in recs.items():
             est = rec.trajectory()
