@@ -83,7 +83,7 @@ lint: setup link-ws
 	  /usr/bin/python3 -m pyflakes $$(git -C $(ROOT) ls-files '*.py' 'scripts/*' 'nodes/*' | sort -u) ; fi
 
 # The install space without the source tree: catkin_make install into .build/ws/install, then
-# tools/check_install.sh runs it from a copy in /tmp (demo, evaluate, a rostest; README "Install space").
+# tools/check_install.sh runs it from a copy in /tmp (demo, evaluate, a rostest; README "Installation").
 install-check: build
 	$(CATKIN_MAKE) install
 	bash $(ROOT)/tools/check_install.sh $(WS)/install $(BUILD)/pydeps

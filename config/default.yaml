@@ -117,7 +117,7 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
 #   max_iterations: iterated linearization steps [1..20, default 1; 3 for camera_lines],
 #   fault_exclusion: exclude the filter while inconsistent with the master [default true],
 #   consistency_probability [default 0.999], exclusion_time [s, 2.0], readmission_time [s, 2.0], nis_window [s, 5.0].
-#   Sensor latency (docs/LATENCY.md): time_offset [s, 0.0: measurement time = stamp + time_offset, so data
+#   Sensor latency (docs/NODE.md): time_offset [s, 0.0: measurement time = stamp + time_offset, so data
 #   0.15 s older than their stamp are -0.15; in [-10, 10]], estimate_time_offset [false: estimate a correction d
 #   online with the vehicle state], time_offset_stddev [s, 0.1: prior stddev of d, its mean is 0],
 #   time_offset_bound [s, 0.5: |d| is clamped to it, >= time_offset_stddev], time_offset_process_noise

@@ -13,7 +13,7 @@ inputs:
   - name: gps
     type: gps
     topic: gps/fix
-    # time_offset: -0.1          # [s] fix latency, when known (docs/LATENCY.md) [default 0.0]
+    # time_offset: -0.1          # [s] fix latency, when known (docs/NODE.md) [default 0.0]
     # estimate_time_offset: true # estimate it online (turns and speed changes make it observable) [default false]
   - name: wheel_odometry
     type: odometry

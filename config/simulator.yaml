@@ -57,7 +57,7 @@ sensors:
     rate_hz: 10.0                 # [Hz] [default 10.0]
     latency_s: 0.0                # [s] delivery delay after the stamp. [default 0.0]
     stamp_latency_s: 0.0          # [s] stale data: stamped this much after the instant the fix describes
-                                  # (stamped at reception; docs/LATENCY.md). Every sensor has it. [default 0.0]
+                                  # (stamped at reception; docs/NODE.md). Every sensor has it. [default 0.0]
     frame_id: gps                 # [default gps]
     mount: {xyz: [1.0, 0.0, 1.8], rpy: [0.0, 0.0, 0.0]}   # [m], [rad] base_link -> gps. [default as shown]
     sigma_horizontal_m: 0.5       # [m] white noise per horizontal axis. [default 0.5]

@@ -1,5 +1,5 @@
 <launch>
-  <!-- The simulated demo (docs/DEMO.md): map server + simulator + localizer, optionally rviz and a bag.
+  <!-- The simulated demo (docs/SIMULATOR.md): map server + simulator + localizer, optionally rviz and a bag.
        Live:      roslaunch dkff_localization demo.launch rviz:=true
        Headless:  rosrun dkff_localization run_demo   (what `make demo` runs; records and evaluates) -->
   <arg name="map" default="$(find dkff_localization)/maps/demo_town.osm"

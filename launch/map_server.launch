@@ -1,5 +1,5 @@
 <launch>
-  <!-- HD map server (docs/MAP_SERVER.md). Empty arguments are unset: a YAML map then uses the projection and
+  <!-- HD map server (docs/DETECTOR.md). Empty arguments are unset: a YAML map then uses the projection and
        origin written in it, a Lanelet2 map the utm projection (its origin must be given). -->
   <arg name="map_file" doc="path to a Lanelet2 .osm or a .yaml map (required)"/>
   <arg name="projection" default="" doc="utm | local_cartesian; empty = the YAML map's own, utm for .osm"/>

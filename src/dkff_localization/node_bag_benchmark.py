@@ -1,4 +1,4 @@
-"""Node benchmark on a bag (scripts/benchmark_node --bag, docs/PERFORMANCE_NODE.md): the localizer node (or
+"""Node benchmark on a bag (scripts/benchmark_node --bag, docs/PERFORMANCE.md): the localizer node (or
 nodelet) on a ROS master of its own with use_sim_time, first idle under a /clock of its own at clock_hz, then
 with `rosbag play --clock -r RATE` of the bag. It reports the node process's CPU (from /proc: user + system)
 idle and per input message with the idle cost taken out, the messages that did not make it (~local_filters:

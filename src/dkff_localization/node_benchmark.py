@@ -1,4 +1,4 @@
-"""Node benchmark (scripts/benchmark_node, docs/PERFORMANCE_NODE.md): the localizer node on a ROS master of its
+"""Node benchmark (scripts/benchmark_node, docs/PERFORMANCE.md): the localizer node on a ROS master of its
 own, fed on wall time with 100 Hz IMU, 50 Hz odometry, 10 Hz GPS and 30 Hz camera points and lines of a
 straight drive past landmarks and lane markings. Measures per input message the latency from publishing it to
 receiving the first odometry/filtered stamped at or after it, and the node's CPU time per input message."""

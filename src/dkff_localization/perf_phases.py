@@ -1,5 +1,5 @@
 """CPU of the localizer process by phase, from a `perf record --call-graph` profile (scripts/benchmark_node
---perf, docs/PERFORMANCE_NODE.md). Each sample's stack is read from the outermost frame inwards; the phase is
+--perf, docs/PERFORMANCE.md). Each sample's stack is read from the outermost frame inwards; the phase is
 the most specific one whose function appears on it (a TF lookup inside a conversion is a TF lookup)."""
 import collections
 import re

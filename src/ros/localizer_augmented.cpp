@@ -1,4 +1,4 @@
-// LocalizerCore's augmented state: the inputs' online time offsets (core/time_offset.h, docs/LATENCY.md) and
+// LocalizerCore's augmented state: the inputs' online time offsets (core/time_offset.h, docs/MODEL.md) and
 // calibrations (core/calibration.h): odometry speed scale errors and IMU yaw-rate biases, appended after the
 // vehicle states in input order.
 #include <algorithm>

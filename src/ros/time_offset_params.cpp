@@ -1,4 +1,4 @@
-// Per-input time-offset parameters (issue 8, docs/LATENCY.md). Flat keys on the input so that a misspelled
+// Per-input time-offset parameters (docs/NODE.md). Flat keys on the input so that a misspelled
 // one is reported like every other input key.
 #include <cmath>
 #include <cstdio>
@@ -55,7 +55,7 @@ void applyTimeOffsetSeeds(const ParamReader& seeds, std::vector<InputParams>& in
 std::string timeOffsetSeedsYaml(const LocalizerCore& core, double stamp_s) {
   std::ostringstream out;
   out << "# dkff_localization time offsets at t = " << std::fixed << std::setprecision(3) << stamp_s
-      << " s (docs/LATENCY.md). Load this file over the\n"
+      << " s (docs/NODE.md). Load this file over the\n"
          "# configuration (rosparam load, <rosparam file> in the node's namespace, dkff_replay --config):\n"
          "# each value replaces its input's time_offset [s]; an online estimate goes on from there.\n";
   out << std::defaultfloat << std::setprecision(6) << "time_offset_seeds:\n";

@@ -125,7 +125,7 @@ def test_replay_configs_merge_in_order_and_set_overrides(tmp_path):
 
 def test_replay_is_faster_than_real_time_and_writes_the_estimate(tmp_path):
     """A 20 s drive with every sensor: the replay writes a CSV the evaluation reads and runs far faster than
-    real time (the figure of docs/PERFORMANCE_REPLAY.md is measured on the 60 s demo drive)."""
+    real time (the figure of docs/PERFORMANCE.md is measured on the 60 s demo drive)."""
     _replay_or_skip()
     from dkff_localization.evaluation import recorder
     from dkff_localization.evaluation.sim_bag import write_bag

@@ -102,7 +102,7 @@ def test_lane_lines_hold_the_lane_and_leave_the_gps_offset_unobservable(straight
 
 def test_lane_line_offset_keeps_its_prior_on_a_straight_road(straight_lines):
     # A line along the road is the same image line wherever the car is on it: H f(x) is only the estimate's
-    # rate noise, which must not be read as motion (docs/LATENCY.md, "Observability"; it went to +0.3 s).
+    # rate noise, which must not be read as motion (docs/MODEL.md, "Time offsets"; without the test it goes to +0.3 s).
     for name, r in straight_lines.items():
         o = r.offsets["camera_lane_lines"]
         assert _keeps_prior(o), (name, o["offset_s"][-1], o["stddev_s"][-1])

@@ -17,13 +17,13 @@ Bounds, from the noise settings of config/simulator.yaml (camera fx = 1000 px, G
 - Longitudinal, lines: GPS (0.5 m at 10 Hz) and the wheel speed (0.05 m/s at 50 Hz) only. Averaging the
   fixes over the ~2.5 s in which the integrated speed noise stays below a fix's noise gives
   0.5 m / sqrt(25) = 0.1 m; measured 0.07-0.2 m over seeds 1-5 with a position NEES of 4.5-23 (the lines
-  make the longitudinal estimate overconfident, docs/DEMO.md), so only the GPS noise itself is asserted:
+  make the longitudinal estimate overconfident, docs/SIMULATOR.md), so only the GPS noise itself is asserted:
   bound 0.5 m.
 - Without lane lines the lateral position rests on GPS and odometry alike: worse than with the lines by more
   than a factor 2 (0.1 m against 0.02 m above), and below the GPS noise of 0.5 m.
 The statistics start LEAD_IN_S after each localizer's first estimate (initial convergence from the GPS start,
 ~0.5 m; the lines wait until the heading stddev is below max_yaw_stddev). The live stack fuses in arrival
-order, so runs differ a little; the measured values (docs/DEMO.md) are far below the bounds.
+order, so runs differ a little; the measured values (docs/SIMULATOR.md) are far below the bounds.
 """
 import sys
 import threading

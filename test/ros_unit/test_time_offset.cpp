@@ -30,7 +30,7 @@ XmlRpc::XmlRpcValue input(const std::string& name, const std::string& type, cons
 
 /// Planar truth sampled on a fine grid: speed and yaw rate vary (turns) or not (straight).
 struct Track {
-  bool turns = false;  // the turning drive is not used yet (see docs/LATENCY.md)
+  bool turns = false;  // the turning drive is not used yet (see docs/EVALUATION.md, "Sensor latency")
   double speed(double t) const { return turns ? 10.0 + 3.0 * std::sin(0.3 * t) : 10.0; }
   double yawRate(double t) const { return turns ? 0.25 * std::sin(0.2 * t) : 0.0; }
   std::vector<Eigen::Vector3d> poses;  // x, y, yaw every kStep from t = 0

@@ -16,7 +16,7 @@
 // vehicle: where the column is not significant against the uncertainty that the prior gives it (a lane line
 // seen from a car driving straight along it), it would only regress the residuals on the filter's own rate
 // noise, so the measurement then leaves the offset alone and only counts its variance as model error
-// (docs/LATENCY.md, "Observability").
+// (docs/MODEL.md, "Time offsets").
 #pragma once
 
 #include <memory>

@@ -1,7 +1,7 @@
 // How far the filter may fuse so that no input's next message arrives older than what is fused: up to just
 // before the next message due from each input that is still delivering. With it the estimate does not depend
 // on how messages of different topics interleave on the way (a fast `rosbag play`, a loaded machine): every
-// measurement is fused in time order, as dkff_replay fuses a bag (docs/PERFORMANCE_NODE.md, "Any replay
+// measurement is fused in time order, as dkff_replay fuses a bag (docs/PERFORMANCE.md, "Any replay
 // speed"). Without it the filter fuses up to the clock and re-filters late measurements within
 // out_of_order_window, which keeps the output's latency lowest on live data.
 #pragma once

@@ -4,7 +4,7 @@
 // at `frequency` Hz: odometry/filtered and TF map->odom (or map->base_link); at `local_filters_frequency` Hz
 // ~local_filters; /diagnostics at the updater's period. Used by the nodelet and the standalone node alike:
 // inputs arrive as shared pointers and odometry goes out as one, so a nodelet manager passes them without
-// serializing (docs/PERFORMANCE_NODE.md).
+// serializing (docs/PERFORMANCE.md).
 #pragma once
 
 #include <diagnostic_updater/diagnostic_updater.h>
@@ -38,7 +38,7 @@ constexpr const char* kMapRegionService = "get_map_region";
 constexpr const char* kInitialPose = "initialpose";
 constexpr const char* kSetPose = "set_pose";  ///< private (~) service; also a topic, as in robot_localization
 constexpr const char* kReset = "reset";       ///< private (~)
-constexpr const char* kSaveTimeOffsets = "save_time_offsets";  ///< private (~), docs/LATENCY.md
+constexpr const char* kSaveTimeOffsets = "save_time_offsets";  ///< private (~), docs/NODE.md
 }  // namespace names
 
 class Localizer {

@@ -135,7 +135,7 @@ class LocalizerCore {
     std::shared_ptr<const image_geometry::PinholeCameraModel> raw_camera;  ///< rectified: false
     std::deque<Pending> pending;  ///< waiting for a transform
     InputStats stats;
-    int offset_state = -1;  ///< state index of its online time offset (docs/LATENCY.md); -1: none
+    int offset_state = -1;  ///< state index of its online time offset (docs/MODEL.md); -1: none
     DuplicateFilter duplicates{0.0};  ///< messages seen within the out-of-order window
     std::optional<Reinitializer> reinit;  ///< GPS inputs: its track and inconsistency timer
     std::uint64_t used_seen = 0;          ///< the local filter's `used` at the last check ...

@@ -78,7 +78,7 @@ struct InputParams {
   /// CameraInfo's K, D, R, P before fusion (camera_rectification.h)
   bool rectified = true;
   int max_candidates = 30;                ///< association candidates per detection (nearest first)
-  // every input (issue 8, docs/LATENCY.md)
+  // every input (docs/NODE.md)
   double time_offset_s = 0.0;             ///< [s] fixed offset: measurement time = stamp + time_offset
   bool estimate_time_offset = false;      ///< estimate a further offset d online (time_offset_estimation)
   core::TimeOffsetConfig time_offset_estimation;  ///< prior, bound, process noise of d
@@ -154,7 +154,7 @@ struct LocalizerParams {
   /// filter options apply to all). For comparisons; the default is one local filter per input (the DKFF).
   bool centralized = false;
   /// ~save_time_offsets and shutdown write the time offsets here as `time_offset_seeds` ("" = not on
-  /// shutdown; the service then only returns them). docs/LATENCY.md.
+  /// shutdown; the service then only returns them). docs/NODE.md.
   std::string time_offsets_file;
   /// Standalone node only (master_watchdog.h): exit with code 2 when the ROS master is lost for
   /// master_watchdog_timeout_s or comes back as a new master (roscpp never re-registers by itself).

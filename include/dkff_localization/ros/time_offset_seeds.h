@@ -1,4 +1,4 @@
-// Saving the time offsets to seed the next run (issue 8, docs/LATENCY.md): the current offset of every input
+// Saving the time offsets to seed the next run (docs/NODE.md): the current offset of every input
 // (time_offset + its online estimate) as a YAML parameter file, `time_offset_seeds: {input: offset [s]}`,
 // which the next run loads over its configuration (rosparam load, dkff_replay --config).
 #pragma once

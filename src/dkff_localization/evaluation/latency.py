@@ -1,4 +1,4 @@
-"""Sensor latency evaluation (issue 8, docs/LATENCY.md): simulated drives whose GPS and camera measurements
+"""Sensor latency evaluation (docs/EVALUATION.md "Sensor latency"): simulated drives whose GPS and camera measurements
 are stale (stamped stamp_latency_s after the instant they describe), written to bags, replayed with
 dkff_replay in four configurations, scored against the truth; the online offset estimates come from the
 replay's status CSV (~local_filters once per second of bag time).
@@ -9,7 +9,7 @@ estimated online (prior 0 +- PRIOR_STDDEV_S); latency with the true offsets as f
 Unobservable drive: a straight, flat, constant-speed road (a map written for it) with stale GPS as the only
 position reference, its offset estimated: nothing tells a GPS latency from an along-track position error,
 so the estimate must keep its prior. The same road with lane lines (run_straight_lines) reproduces the known
-gap of docs/LATENCY.md: the lines' offset is estimated where nothing makes it observable.
+limitation of docs/EVALUATION.md: the lines' offset is estimated where nothing makes it observable.
 """
 import csv
 import os
@@ -220,7 +220,7 @@ STRAIGHT_LINES_RUNS = (("lines", False, 1.0), ("gps_lines", True, STRAIGHT_POSIT
 def run_straight_lines(duration_s, seed, work_dir, model="3d", skip_s=10.0, log=print):
     """The straight road with stale lane lines (and stale GPS in "gps_lines"), every offset estimated: a
     line along the road is the same image line wherever the car is on it, so its offset is unobservable
-    (docs/LATENCY.md, known gaps). {run: RunResult}."""
+    (docs/EVALUATION.md, known limitations). {run: RunResult}."""
     os.makedirs(work_dir, exist_ok=True)
     map_path = os.path.join(work_dir, "straight_road.osm")
     write_straight_map(map_path)
