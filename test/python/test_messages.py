@@ -1,4 +1,5 @@
-"""The message definitions are a public contract (docs/NODE.md, messages): names, fields and types."""
+"""The message definitions are a public contract (docs/ARCHITECTURE.md, "The message contract"): names, fields
+and types."""
 from dkff_localization.msg import (HdMap, ImageLine, ImageLineArray, ImagePoint, ImagePointArray, MapLandmark,
                                    MapPolyline, PointDetection, PointDetectionArray, RoadHeight, SteeringAngle)
 from dkff_localization.srv import GetMapRegion, GetMapRegionRequest
