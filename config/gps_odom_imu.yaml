@@ -26,4 +26,6 @@ inputs:
     topic: imu/data
     use_yaw_rate: true
     use_pitch_rate: true
-    use_longitudinal_accel: true  # gravity component: observes the climb angle
+    # The specific force's x component is g sin(alpha) + dv/dt, and no state holds dv/dt: on a vehicle that
+    # speeds up and brakes it reads each acceleration as a climb (docs/NODE.md, `use_longitudinal_accel`).
+    use_longitudinal_accel: false
