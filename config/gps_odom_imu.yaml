@@ -13,7 +13,7 @@ inputs:
     type: gps
     topic: gps/fix
     position_variance: 1.0  # [m^2] only used when the fix has no covariance
-    # time_offset: -0.1          # [s] a GNSS receiver's fix latency, when known (docs/LATENCY.md) [default 0.0]
+    # time_offset: -0.1          # [s] a GNSS receiver's fix latency, when known (docs/NODE.md) [default 0.0]
     # estimate_time_offset: true # estimate it online: needs turns and speed changes [default false]
   - name: wheel_odometry
     type: odometry
@@ -26,4 +26,6 @@ inputs:
     topic: imu/data
     use_yaw_rate: true
     use_pitch_rate: true
-    use_longitudinal_accel: true  # gravity component: observes the climb angle
+    # The specific force's x component is g sin(alpha) + dv/dt, and no state holds dv/dt: on a vehicle that
+    # speeds up and brakes it reads each acceleration as a climb (docs/NODE.md, `use_longitudinal_accel`).
+    use_longitudinal_accel: false
