@@ -35,6 +35,12 @@ define link_package
 	  ln -sfn $(ROOT)/$$e $(1)/$$e; done
 endef
 
+# docs/NODE.md's input-type and parameter tables from the parameter schema (src/ros/param_tables.cpp,
+# src/ros/input_registry.cpp); test/python/test_param_schema.py fails when they disagree.
+.PHONY: param-docs
+param-docs: build
+	$(SOURCE_WS) && rosrun dkff_localization dkff_param_schema --update $(ROOT)/docs/NODE.md
+
 link-ws:
 	$(call link_package,$(WS)/src/dkff_localization)
 

@@ -26,3 +26,8 @@ install(TARGETS ${PROJECT_NAME}_nodelet ${PROJECT_NAME}_ros
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(TARGETS ${PROJECT_NAME}_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS scripts/benchmark_node DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# The parameter schema's documentation and defaults (docs/NODE.md's tables, `make param-docs`).
+add_executable(dkff_param_schema ${CMAKE_CURRENT_LIST_DIR}/../src/tools/dkff_param_schema.cpp)
+target_link_libraries(dkff_param_schema ${PROJECT_NAME}_ros)
+install(TARGETS dkff_param_schema RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

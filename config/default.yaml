@@ -34,7 +34,7 @@ time_offsets_file: ""       # where ~save_time_offsets and shutdown (and dkff_re
 master_watchdog: true       # standalone node: exit with code 2 when the ROS master is unreachable for
                             # master_watchdog_timeout or restarted (a new run_id), so that `respawn` starts it
                             # again on the new master (roscpp does not re-register). [default true]
-master_watchdog_timeout: 3.0  # [s] in (0, 60]: how long the master may be unreachable. [default 3.0]
+master_watchdog_timeout: 3.0  # [s] in [0.001, 60]: how long the master may be unreachable. [default 3.0]
 centralized: false          # true: every input in ONE local filter, which makes the DKFF exactly a centralized EKF
                             # (the first input's gate/fault options apply to all); for comparisons. [default false]
 
@@ -139,7 +139,7 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
 #             (variances used where the twist covariance is zero = unknown),
 #             estimate_scale [false: estimate the speed scale error s online, v_measured = (1 + s) v; applies to
 #             speed and lateral velocity; ~local_filters speed_scale], scale_stddev [0.02: prior stddev of s],
-#             scale_bound [0.1: |s - prior| clamp, in (0, 0.45]], scale_process_noise [1/s, 1e-8: random walk]
+#             scale_bound [0.1: |s - prior| clamp, in [1e-6, 0.45]], scale_process_noise [1/s, 1e-8: random walk]
 #   twist:    geometry_msgs/TwistWithCovarianceStamped of header.frame_id (TF to base_link): use_* and *_variance
 #             as odometry (no estimate_scale)
 #   imu:      use_yaw_rate [true], use_pitch_rate [true in 3d], use_longitudinal_accel [false], gravity [m/s^2,

@@ -152,6 +152,32 @@ TEST(Parameters, BadValuesFailNamingTheKey) {
   }
 }
 
+TEST(Parameters, ErrorsNameTheUnitAndTheAllowedRange) {
+  XmlRpcValue tree = minimalTree();
+  tree["frequency"] = -5.0;
+  EXPECT_EQ(errorOf(tree), "~frequency: must be in [0.1, 1000] Hz, got -5 Hz");
+  tree = minimalTree();
+  tree["motion"]["wheelbase"] = 0.0;
+  EXPECT_EQ(errorOf(tree), "~motion.wheelbase: must be > 0 m, got 0 m");
+  tree = minimalTree();
+  tree["inputs"][0]["gate_probability"] = 1.0;
+  EXPECT_EQ(errorOf(tree), "~inputs[0].gate_probability: must be in [0, 1), got 1");
+  tree = minimalTree();
+  tree["inputs"][2]["yaw_offset"] = 90.0;  // degrees
+  EXPECT_EQ(errorOf(tree), "~inputs[2].yaw_offset: must be in [-2 pi, 2 pi] rad, got 90 rad");
+  tree = minimalTree();
+  tree["inputs"][1]["queue_size"] = 0;
+  EXPECT_EQ(errorOf(tree), "~inputs[1].queue_size: must be >= 1 msgs, got 0 msgs");
+}
+
+TEST(Parameters, TypeSpecificDefaultsComeFromTheRegistry) {
+  XmlRpcValue tree = minimalTree();
+  tree["inputs"][2] = input("pose", "pose", "pose");
+  const LocalizerParams p = loadLocalizerParams(tree, nullptr);
+  EXPECT_DOUBLE_EQ(p.inputs[0].position_variance_m2, 25.0);  // gps: a fix without covariance
+  EXPECT_DOUBLE_EQ(p.inputs[2].position_variance_m2, 1.0);   // pose: a pose without variance
+}
+
 TEST(Parameters, GpsOriginIsOptional) {
   XmlRpcValue tree = minimalTree();
   EXPECT_TRUE(loadLocalizerParams(tree, nullptr).gps_origin.projection.empty());

@@ -1,6 +1,7 @@
 // Parameters of the localizer, as structs with their defaults on the fields, loaded and validated in one place
-// (loadLocalizerParams). A missing required key or a nonsensical value throws ParameterError naming the key.
-// Every key is documented in config/default.yaml and docs/NODE.md.
+// (loadLocalizerParams) through the schema tables (param_tables.h, input_registry.h), which hold each key's unit,
+// range and meaning. A missing required key or a nonsensical value throws ParameterError naming the key.
+// docs/NODE.md's tables are generated from the schema; test_param_schema.py checks config/default.yaml.
 #pragma once
 
 #include <xmlrpcpp/XmlRpcValue.h>
@@ -17,7 +18,7 @@
 
 namespace dkff_localization {
 
-/// kGpsVelocity is not configured by itself: a gps input's velocity_topic adds one (input_type_params.cpp).
+/// kGpsVelocity is not configured by itself: a gps input's velocity_topic adds one (parameters.cpp).
 enum class InputType {
   kGps, kOdometry, kImu, kSteering, kRoadHeight, kPoints3d, kCameraPoints, kCameraLines,
   kPose, kTwist, kGnssHeading, kGpsVelocity
@@ -51,7 +52,7 @@ struct InputParams {
   double pitch_rate_variance = 1e-3;      ///< [(rad/s)^2] when the covariance is all zero
   double accel_variance = 0.05;           ///< [(m/s^2)^2] sensor noise, when the covariance is all zero
   double unmodelled_accel_variance = 0.5;  ///< [(m/s^2)^2] the vehicle's own acceleration (no state holds it)
-  // imu, gnss_heading: absolute orientation (input_type_params.cpp)
+  // imu, gnss_heading: absolute orientation
   bool use_orientation_yaw = false;       ///< imu: fuse the orientation's yaw (gnss_heading: always)
   bool use_orientation_pitch = false;     ///< imu: fuse the orientation's pitch (3d only)
   double yaw_offset_rad = 0.0;            ///< [rad] added to the measured yaw (declination, antenna baseline)
@@ -179,23 +180,9 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
 /// One `inputs` entry (used by loadLocalizerParams; exposed for tests).
 InputParams loadInputParams(const ParamReader& r, bool model_3d);
 
-/// The keys of the input types pose, twist, gnss_heading and of the imu orientation and the gps velocity
-/// (src/ros/input_type_params.cpp).
-void loadPoseInputParams(const ParamReader& r, bool model_3d, InputParams& p);
-void loadTwistInputParams(const ParamReader& r, InputParams& p);  ///< odometry and twist
-void loadImuOrientationParams(const ParamReader& r, bool model_3d, InputParams& p);
-void loadGnssHeadingParams(const ParamReader& r, InputParams& p);
-void loadGpsVelocityParams(const ParamReader& r, InputParams& p);
-/// The gps_velocity inputs of the gps inputs with a velocity_topic, appended to `inputs`.
-void addGpsVelocityInputs(const ParamReader& root, std::vector<InputParams>& inputs, bool model_3d);
-
 /// The `motion` struct: wheelbase and process-noise spectral densities (src/ros/motion_parameters.cpp).
 core::MotionParams loadMotionParams(const ParamReader& r);
 
-/// An input's time_offset and time_offset_estimation keys (src/ros/time_offset_params.cpp).
-void loadTimeOffsetParams(const ParamReader& r, InputParams& p);
-/// An odometry input's estimate_scale and an imu input's estimate_gyro_bias keys (calibration_params.cpp).
-void loadCalibrationParams(const ParamReader& r, InputParams& p);
 /// The top-level `calibration_seeds` struct {input name: value}, written by ~save_time_offsets beside the
 /// time offsets: an odometry input's speed scale factor (1 + s), an imu input's gyro bias [rad/s]; each seed
 /// replaces its input's calibration prior.
