@@ -18,6 +18,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "dkff_localization/ros/input_channel.h"
+#include "dkff_localization/ros/input_registry.h"
 #include "dkff_localization/ros/time_offset_seeds.h"
 
 namespace dkff_localization {
@@ -198,80 +200,7 @@ void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
     }
     if (input_topics_[i] != topic) continue;
     CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
-    bool used = true;
-    switch (in.type) {
-      case InputType::kGps:
-        if (auto msg = m.instantiate<sensor_msgs::NavSatFix>())
-          core_->addGps(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kOdometry:
-        if (auto msg = m.instantiate<nav_msgs::Odometry>())
-          core_->addOdometry(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kImu:
-        if (auto msg = m.instantiate<sensor_msgs::Imu>())
-          core_->addImu(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kSteering:
-        if (auto msg = m.instantiate<SteeringAngle>())
-          core_->addSteering(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kRoadHeight:
-        if (auto msg = m.instantiate<RoadHeight>())
-          core_->addRoadHeight(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kPoints3d:
-        if (auto msg = m.instantiate<PointDetectionArray>())
-          core_->addPointDetections(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kCameraPoints:
-        if (auto msg = m.instantiate<ImagePointArray>())
-          core_->addCameraPoints(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kCameraLines:
-        if (auto msg = m.instantiate<ImageLineArray>())
-          core_->addCameraLines(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kPose:
-        if (auto msg = m.instantiate<geometry_msgs::PoseWithCovarianceStamped>())
-          core_->addPose(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kTwist:
-      case InputType::kGpsVelocity:
-        if (auto msg = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
-          if (in.type == InputType::kTwist)
-            core_->addTwist(i, *msg, now_s);
-          else
-            core_->addGpsVelocity(i, *msg, now_s);
-        } else {
-          used = false;
-        }
-        break;
-      case InputType::kGnssHeading:
-        if (auto msg = m.instantiate<sensor_msgs::Imu>())
-          core_->addGnssHeading(i, *msg, now_s);
-        else
-          used = false;
-        break;
-    }
+    const bool used = inputType(in.type).channel->feed(*core_, i, m, now_s);
     if (used) {
       ++result_.messages;
     } else {

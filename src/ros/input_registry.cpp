@@ -5,6 +5,9 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "dkff_localization/ros/input_channel.h"
+#include "localizer_core_submit.h"
+
 namespace dkff_localization {
 
 namespace {
@@ -12,6 +15,7 @@ namespace {
 using P = ParamSpec;
 using S = InputParams;
 using Keys = ParamTable<InputParams>;
+using Twist = geometry_msgs::TwistWithCovarianceStamped;
 
 // Keys that several types share (one spec each, so that the documentation lists them once).
 const ParamField<S> kUseSpeed = field<S>(P("use_speed", "", "fuse the forward speed (twist.linear.x)"),
@@ -221,36 +225,42 @@ std::vector<InputTypeInfo> makeTypes() {
       {InputType::kGps, "gps", "sensor_msgs/NavSatFix",
        "antenna position (lever arm `base_link -> header.frame_id` from TF); with `velocity_topic` also the "
        "receiver's velocity",
-       gpsKeys(), nothing, checkGps},
+       gpsKeys(), nothing, checkGps, inputChannel(&LocalizerCore::addGps)},
       {InputType::kOdometry, "odometry", "nav_msgs/Odometry",
        "its twist (of `child_frame_id`, TF to base_link): forward speed, yaw rate, lateral speed; the pose is not used",
-       odometryKeys(), nothing, checkOdometry},
+       odometryKeys(), nothing, checkOdometry, inputChannel(&LocalizerCore::addOdometry)},
       {InputType::kTwist, "twist", "geometry_msgs/TwistWithCovarianceStamped",
        "the same as `odometry`, for the twist of `header.frame_id` (wheel encoders, a radar's or a visual "
        "odometry's velocity)",
-       twistKeys(), nothing, checkTwist},
+       twistKeys(), nothing, checkTwist, inputChannel(&LocalizerCore::addConverted<Twist, &convertTwist>)},
       {InputType::kImu, "imu", "sensor_msgs/Imu",
        "yaw rate, pitch rate, longitudinal specific force; with `use_orientation_yaw` / `use_orientation_pitch` the "
        "absolute yaw / pitch",
-       imuKeys(), nothing, checkImu},
+       imuKeys(), nothing, checkImu, inputChannel(&LocalizerCore::addImu)},
       {InputType::kGnssHeading, "gnss_heading", "sensor_msgs/Imu",
        "a dual-antenna receiver's heading in the orientation field (the common driver output), yaw only",
-       {kYawOffset, kOrientationVariance}, heading_only, noCheck},
+       {kYawOffset, kOrientationVariance}, heading_only, noCheck,
+       inputChannel(&LocalizerCore::addConverted<sensor_msgs::Imu, &convertGnssHeading>)},
       {InputType::kPose, "pose", "geometry_msgs/PoseWithCovarianceStamped",
        "the pose of base_link (another localizer, a scan matcher, motion capture), absolute or `differential`",
-       poseKeys(), pose_variance, checkPose},
+       poseKeys(), pose_variance, checkPose, inputChannel(&LocalizerCore::addPose)},
       {InputType::kSteering, "steering", "dkff_localization/SteeringAngle", "front wheel angle", {}, nothing,
-       noCheck},
+       noCheck, inputChannel(&LocalizerCore::addSteering)},
       {InputType::kRoadHeight, "road_height", "dkff_localization/RoadHeight",
-       "road height change at a distance ahead (paper eq 10); needs the 3d model", {}, nothing, needs_3d},
+       "road height change at a distance ahead (paper eq 10); needs the 3d model", {}, nothing, needs_3d,
+       inputChannel(&LocalizerCore::addRoadHeight)},
       {InputType::kPoints3d, "points3d", "dkff_localization/PointDetectionArray",
-       "map landmarks as 3D points (lidar, radar, stereo)", {kMaxRange, kMaxCandidates}, nothing, noCheck},
+       "map landmarks as 3D points (lidar, radar, stereo)", {kMaxRange, kMaxCandidates}, nothing, noCheck,
+       inputChannel(&LocalizerCore::addPointDetections)},
       {InputType::kCameraPoints, "camera_points", "dkff_localization/ImagePointArray (+ sensor_msgs/CameraInfo)",
-       "map landmarks as rectified pixels", cameraKeys(false), nothing, noCheck},
+       "map landmarks as rectified pixels", cameraKeys(false), nothing, noCheck,
+       inputChannel(&LocalizerCore::addCameraPoints)},
       {InputType::kCameraLines, "camera_lines", "dkff_localization/ImageLineArray (+ sensor_msgs/CameraInfo)",
-       "map polylines as image lines in Hesse form", cameraKeys(true), iterate_lines, noCheck},
+       "map polylines as image lines in Hesse form", cameraKeys(true), iterate_lines, noCheck,
+       inputChannel(&LocalizerCore::addCameraLines)},
       {InputType::kGpsVelocity, "gps_velocity", "geometry_msgs/TwistWithCovarianceStamped",
-       "a gps input's `velocity_topic`", {}, nothing, noCheck, false},
+       "a gps input's `velocity_topic`", {}, nothing, noCheck,
+       inputChannel(&LocalizerCore::addConverted<Twist, &convertGpsVelocity>), false},
   };
 }
 
@@ -284,5 +294,10 @@ InputParams inputDefaults(InputType type) {
 }
 
 const char* inputTypeName(InputType type) { return inputType(type).name.c_str(); }
+
+bool deliverMessage(LocalizerCore& core, std::size_t input, const void* msg, const std::type_info& type,
+                    double now_s) {
+  return inputType(core.params().inputs.at(input).type).channel->deliver(core, input, msg, type, now_s);
+}
 
 }  // namespace dkff_localization

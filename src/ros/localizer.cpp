@@ -1,3 +1,5 @@
+#include "dkff_localization/ros/input_channel.h"
+#include "dkff_localization/ros/input_registry.h"
 #include "dkff_localization/ros/localizer.h"
 
 #include <dkff_localization/GetMapRegion.h>
@@ -137,63 +139,17 @@ Localizer::~Localizer() {
   }
 }
 
-template <class M>
-ros::Subscriber Localizer::subscribeInput(std::size_t input, AddMessage<M> add) {
-  const InputParams& in = core_->params().inputs[input];
-  // By shared pointer: from a publisher in the same nodelet manager the message arrives without a copy.
-  using Ptr = boost::shared_ptr<const M>;
-  boost::function<void(const Ptr&)> cb = [this, input, add](const Ptr& m) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    countSequence(input, m->header.seq);
-    (core_.get()->*add)(input, *m, receiveTime(m->header.stamp.toSec()));
-  };
-  return nh_.subscribe<M>(in.topic, in.queue_size, cb, ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-}
-
 void Localizer::subscribeInputs() {
   const auto& inputs = core_->params().inputs;
   sequence_gaps_.assign(inputs.size(), SequenceGaps());
+  const MessageGate gate = [this](std::size_t input, std::uint32_t seq, double stamp_s,
+                                  const std::function<void(LocalizerCore&, double)>& deliver) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    countSequence(input, seq);
+    deliver(*core_, receiveTime(stamp_s));
+  };
   for (std::size_t i = 0; i < inputs.size(); ++i) {
-    switch (inputs[i].type) {
-      case InputType::kGps:
-        subscribers_.push_back(subscribeInput<sensor_msgs::NavSatFix>(i, &LocalizerCore::addGps));
-        break;
-      case InputType::kOdometry:
-        subscribers_.push_back(subscribeInput<nav_msgs::Odometry>(i, &LocalizerCore::addOdometry));
-        break;
-      case InputType::kImu:
-        subscribers_.push_back(subscribeInput<sensor_msgs::Imu>(i, &LocalizerCore::addImu));
-        break;
-      case InputType::kSteering:
-        subscribers_.push_back(subscribeInput<SteeringAngle>(i, &LocalizerCore::addSteering));
-        break;
-      case InputType::kRoadHeight:
-        subscribers_.push_back(subscribeInput<RoadHeight>(i, &LocalizerCore::addRoadHeight));
-        break;
-      case InputType::kPoints3d:
-        subscribers_.push_back(subscribeInput<PointDetectionArray>(i, &LocalizerCore::addPointDetections));
-        break;
-      case InputType::kCameraPoints:
-        subscribers_.push_back(subscribeInput<ImagePointArray>(i, &LocalizerCore::addCameraPoints));
-        break;
-      case InputType::kCameraLines:
-        subscribers_.push_back(subscribeInput<ImageLineArray>(i, &LocalizerCore::addCameraLines));
-        break;
-      case InputType::kPose:
-        subscribers_.push_back(
-            subscribeInput<geometry_msgs::PoseWithCovarianceStamped>(i, &LocalizerCore::addPose));
-        break;
-      case InputType::kTwist:
-        subscribers_.push_back(subscribeInput<geometry_msgs::TwistWithCovarianceStamped>(i, &LocalizerCore::addTwist));
-        break;
-      case InputType::kGpsVelocity:
-        subscribers_.push_back(
-            subscribeInput<geometry_msgs::TwistWithCovarianceStamped>(i, &LocalizerCore::addGpsVelocity));
-        break;
-      case InputType::kGnssHeading:
-        subscribers_.push_back(subscribeInput<sensor_msgs::Imu>(i, &LocalizerCore::addGnssHeading));
-        break;
-    }
+    subscribers_.push_back(inputType(inputs[i].type).channel->subscribe(nh_, i, inputs[i], gate));
     if (!inputs[i].camera_info_topic.empty()) {
       using InfoPtr = sensor_msgs::CameraInfoConstPtr;
       boost::function<void(const InfoPtr&)> cb = [this, i](const InfoPtr& m) {

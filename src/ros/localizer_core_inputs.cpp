@@ -1,5 +1,5 @@
-// LocalizerCore's entry points of the input types pose, twist, gnss_heading and gps_velocity (the gps
-// input's velocity_topic): each message goes through submitMessage like those of localizer_core.cpp.
+// LocalizerCore's entry point of the pose input type (twist, gnss_heading and gps_velocity use addConverted,
+// input_registry.cpp): each message goes through submitMessage like those of localizer_core.cpp.
 #include "dkff_localization/ros/localizer_core.h"
 #include "localizer_core_submit.h"
 
@@ -13,20 +13,6 @@ void LocalizerCore::addPose(std::size_t input, const geometry_msgs::PoseWithCova
                 [previous](const geometry_msgs::PoseWithCovarianceStamped& m, const InputContext& ctx) {
                   return convertPose(m, ctx, previous.get());
                 });
-}
-
-void LocalizerCore::addTwist(std::size_t input, const geometry_msgs::TwistWithCovarianceStamped& msg,
-                             double now_s) {
-  submitMessage(input, msg, now_s, &convertTwist);
-}
-
-void LocalizerCore::addGnssHeading(std::size_t input, const sensor_msgs::Imu& msg, double now_s) {
-  submitMessage(input, msg, now_s, &convertGnssHeading);
-}
-
-void LocalizerCore::addGpsVelocity(std::size_t input, const geometry_msgs::TwistWithCovarianceStamped& msg,
-                                   double now_s) {
-  submitMessage(input, msg, now_s, &convertGpsVelocity);
 }
 
 }  // namespace dkff_localization

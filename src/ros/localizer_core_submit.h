@@ -1,5 +1,5 @@
-// LocalizerCore::submitMessage, the template every add<Input>() goes through, shared by localizer_core.cpp
-// and localizer_core_inputs.cpp.
+// LocalizerCore::submitMessage, the template every add<Input>() goes through, shared by localizer_core.cpp,
+// localizer_core_inputs.cpp and the channels of input_registry.cpp (addConverted).
 #pragma once
 
 #include <memory>
@@ -64,6 +64,11 @@ void LocalizerCore::submitMessage(std::size_t input, const Msg& msg, double now_
     return;
   }
   apply(input, std::move(c), now_s);
+}
+
+template <class M, Conversion (*Convert)(const M&, const InputContext&)>
+void LocalizerCore::addConverted(std::size_t input, const M& msg, double now_s) {
+  submitMessage(input, msg, now_s, Convert);
 }
 
 }  // namespace dkff_localization

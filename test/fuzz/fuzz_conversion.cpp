@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "dkff_localization/ros/input_channel.h"
 #include "dkff_localization/ros/localizer_core.h"
 #include "dkff_localization/ros/param_reader.h"
 #include "fuzz_input.h"
@@ -276,8 +277,7 @@ void addMessage(FuzzInput& in, dl::LocalizerCore& lc, double now_s) {
       m.twist.twist.linear.x = coord(in, -30, 30), m.twist.twist.linear.y = coord(in, -30, 30);
       m.twist.twist.linear.z = coord(in, -1, 1), m.twist.twist.angular.z = coord(in, -1, 1);
       fillCovariance(in, m.twist.covariance, 6, 0.1);
-      if (type == dl::InputType::kTwist) lc.addTwist(i, m, now_s);
-      else lc.addGpsVelocity(i, m, now_s);
+      dl::deliverMessage(lc, i, m, now_s);
       break;
     }
     case dl::InputType::kGnssHeading: {
@@ -285,7 +285,7 @@ void addMessage(FuzzInput& in, dl::LocalizerCore& lc, double now_s) {
       setHeader(in, m.header, now_s, "gps");
       m.orientation.w = coord(in, -1, 1), m.orientation.z = coord(in, -1, 1);
       fillCovariance(in, m.orientation_covariance, 3, 0.01);
-      lc.addGnssHeading(i, m, now_s);
+      dl::deliverMessage(lc, i, m, now_s);
       break;
     }
   }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "dkff_localization/ros/input_channel.h"
 #include "dkff_localization/ros/localizer_core.h"
 
 namespace dkff_localization {
@@ -69,8 +70,8 @@ TEST_F(LocalizerCoreInputsTest, VelocityAndHeadingSteerTheEstimate) {
   const double yaw = 0.7, speed = 5.0;
   for (int k = 0; k < 30; ++k) {
     const double t = 1.0 + 0.1 * k;
-    core_->addGnssHeading(1, heading(t, yaw), t);
-    core_->addGpsVelocity(2, velocity(t + 0.05, speed * std::cos(yaw), speed * std::sin(yaw)), t + 0.05);
+    EXPECT_TRUE(deliverMessage(*core_, 1, heading(t, yaw), t));
+    deliverMessage(*core_, 2, velocity(t + 0.05, speed * std::cos(yaw), speed * std::sin(yaw)), t + 0.05);
     core_->update(t + 0.06);
   }
   core::Vector x;
@@ -85,7 +86,7 @@ TEST_F(LocalizerCoreInputsTest, VelocityAndHeadingSteerTheEstimate) {
 
   auto absent = velocity(4.5, 0.0, 0.0);
   absent.twist.covariance[0] = -1.0;
-  core_->addGpsVelocity(2, absent, 4.5);
+  deliverMessage(*core_, 2, absent, 4.5);
   core_->update(4.6);
   EXPECT_EQ(core_->inputStats(2).invalid, 1u);
   EXPECT_EQ(core_->inputStats(1).invalid, 0u);

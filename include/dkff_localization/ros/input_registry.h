@@ -1,10 +1,11 @@
 // The input types in one table (src/ros/input_registry.cpp): per type its name, message, parameter keys
-// (param_schema.h), type-specific defaults and rules between keys. loadInputParams, the documentation
-// generator (dkff_param_schema) and LocalizerCore's type names read it; docs/ADDING_A_SENSOR.md shows how a
-// type is added.
+// (param_schema.h), type-specific defaults, rules between keys and message channel (input_channel.h).
+// loadInputParams, the node's subscriptions, the bag replay and the documentation generator
+// (dkff_param_schema) read it; docs/ADDING_A_SENSOR.md shows how a type is added.
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,8 @@
 #include "dkff_localization/ros/parameters.h"
 
 namespace dkff_localization {
+
+class InputChannel;  // input_channel.h
 
 struct InputTypeInfo {
   InputType type = InputType::kGps;
@@ -23,6 +26,8 @@ struct InputTypeInfo {
   std::function<void(InputParams&)> preset;
   /// Rules between keys, after they are read: ParameterError naming the key.
   std::function<void(const ParamReader&, const LoadContext&, InputParams&)> check;
+  /// Its message class and LocalizerCore entry point: the node's subscription, the bag replay, deliverMessage.
+  std::shared_ptr<const InputChannel> channel;
   bool configurable = true;  ///< false: added by the loader (gps_velocity, from a gps input's velocity_topic)
 };
 

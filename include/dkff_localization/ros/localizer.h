@@ -50,12 +50,8 @@ class Localizer {
   const LocalizerParams& params() const { return core_->params(); }
 
  private:
-  template <class M>
-  using AddMessage = void (LocalizerCore::*)(std::size_t, const M&, double);
+  /// One subscription per input, through its type's channel (input_registry.h).
   void subscribeInputs();
-  /// Subscribes input `input` (its topic and queue_size); `add` gives each message to the core.
-  template <class M>
-  ros::Subscriber subscribeInput(std::size_t input, AddMessage<M> add);
   void onTimer(const ros::TimerEvent& e);
   void onClock(const rosgraph_msgs::ClockConstPtr& msg);
   /// One output tick: fuse up to `now`, publish what is due.

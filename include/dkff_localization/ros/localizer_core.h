@@ -80,9 +80,11 @@ class LocalizerCore {
   void addCameraInfo(std::size_t input, const sensor_msgs::CameraInfo& msg);
   // The input types of src/ros/localizer_core_inputs.cpp.
   void addPose(std::size_t input, const geometry_msgs::PoseWithCovarianceStamped& msg, double now_s);
-  void addTwist(std::size_t input, const geometry_msgs::TwistWithCovarianceStamped& msg, double now_s);
-  void addGnssHeading(std::size_t input, const sensor_msgs::Imu& msg, double now_s);
-  void addGpsVelocity(std::size_t input, const geometry_msgs::TwistWithCovarianceStamped& msg, double now_s);
+  /// A type whose converter needs only the message and the context (twist, gnss_heading, gps_velocity, ...):
+  /// its registry entry's channel is &addConverted<M, &convertX> (defined in localizer_core_submit.h; any
+  /// type's messages also go through deliverMessage, input_channel.h).
+  template <class M, Conversion (*Convert)(const M&, const InputContext&)>
+  void addConverted(std::size_t input, const M& msg, double now_s);
 
   /// A whole map (the latched `map` topic) or a region around region_center_m (`get_map_region`).
   void setMap(const HdMap& msg, const core::Vector3& region_center_m = core::Vector3::Zero());
