@@ -200,7 +200,14 @@ void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
     }
     if (input_topics_[i] != topic) continue;
     CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
-    const bool used = inputType(in.type).channel->feed(*core_, i, m, now_s);
+    const InputChannel& channel = *inputType(in.type).channel;
+    const bool used = m.getDataType() == channel.dataType() && m.getMD5Sum() == channel.md5Sum();
+    if (used) {
+      message_bytes_.resize(m.size());
+      ros::serialization::OStream bytes(message_bytes_.data(), m.size());
+      m.write(bytes);
+      channel.feed(*core_, i, message_bytes_.data(), m.size(), now_s);
+    }
     if (used) {
       ++result_.messages;
     } else {

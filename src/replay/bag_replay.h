@@ -60,6 +60,7 @@ class BagReplay {
   LocalizerParams params_;
   ReplayOptions options_;
   std::vector<std::string> input_topics_, info_topics_;  ///< per input, normalized (info: "" = none)
+  std::vector<std::uint8_t> message_bytes_;  ///< an input message's serialized bytes, for its type's channel
   std::shared_ptr<tf2::BufferCore> tf_;
   std::unique_ptr<LocalizerCore> core_;
   rosbag::Bag out_;

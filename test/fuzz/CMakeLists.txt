@@ -29,12 +29,13 @@ target_link_options(fuzz_measurements PRIVATE -fsanitize=fuzzer)
 
 set(DKFF_MSG_INCLUDE_DIR "" CACHE PATH "generated message headers (catkin devel/include); empty = core only")
 if(DKFF_MSG_INCLUDE_DIR)
-  # The converters and LocalizerCore take messages and a tf2::BufferCore: no NodeHandle, no ROS master.
+  # The converters and LocalizerCore take messages and a tf2::BufferCore: no ROS master (roscpp: the input
+  # registry's channels can subscribe, which the fuzzer never does).
   file(GLOB DKFF_ROS_SOURCES CONFIGURE_DEPENDS ${DKFF_ROOT}/src/ros/*.cpp)
   list(FILTER DKFF_ROS_SOURCES EXCLUDE REGEX "/(node|localization_nodelet|localizer|diagnostics|master_watchdog)\\.cpp$")
   find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)  # camera_rectification.cpp: undistortPoints
   find_library(GEOGRAPHICLIB NAMES GeographicLib Geographic REQUIRED)
-  foreach(lib tf2 rostime roscpp_serialization xmlrpcpp cpp_common image_geometry console_bridge)
+  foreach(lib tf2 rostime roscpp roscpp_serialization xmlrpcpp cpp_common image_geometry console_bridge)
     find_library(DKFF_LIB_${lib} NAMES ${lib} REQUIRED)
     list(APPEND DKFF_ROS_LIBS ${DKFF_LIB_${lib}})
   endforeach()

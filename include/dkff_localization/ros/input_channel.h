@@ -1,14 +1,15 @@
 // The message side of an input type (its registry entry's `channel`, input_registry.h): which message class
 // it subscribes and which LocalizerCore entry point takes its messages, for the node's subscriptions
-// (Localizer) and the bag replay alike, so that neither switches on the type.
+// (Localizer) and the bag replay (serialized bytes: no rosbag here) alike, so that neither switches on the type.
 #pragma once
 
 #include <ros/node_handle.h>
-#include <rosbag/message_instance.h>
+#include <ros/serialization.h>
 
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <string>
 #include <typeinfo>
 
 #include "dkff_localization/ros/localizer_core.h"
@@ -26,8 +27,12 @@ class InputChannel {
   /// Subscribes the input's topic; every message passes through `gate`.
   virtual ros::Subscriber subscribe(ros::NodeHandle& nh, std::size_t input, const InputParams& in,
                                     const MessageGate& gate) const = 0;
-  /// Hands a bag message of the input's topic to `core`; false when it is not of the type's message class.
-  virtual bool feed(LocalizerCore& core, std::size_t input, const rosbag::MessageInstance& m, double now_s) const = 0;
+  /// The ROS data type of its messages ("sensor_msgs/NavSatFix").
+  virtual std::string dataType() const = 0;
+  virtual std::string md5Sum() const = 0;  ///< of that message definition
+  /// Deserializes a message of dataType() (a bag's bytes, dkff_replay) and hands it to `core`.
+  virtual void feed(LocalizerCore& core, std::size_t input, const std::uint8_t* data, std::uint32_t size,
+                    double now_s) const = 0;
   /// Hands `msg` (of C++ type `type`) to `core`; false when that is not the type's message class.
   virtual bool deliver(LocalizerCore& core, std::size_t input, const void* msg, const std::type_info& type,
                        double now_s) const = 0;
@@ -51,11 +56,15 @@ class TypedInputChannel : public InputChannel {
     return nh.subscribe<M>(in.topic, in.queue_size, cb, ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   }
 
-  bool feed(LocalizerCore& core, std::size_t input, const rosbag::MessageInstance& m, double now_s) const override {
-    const boost::shared_ptr<const M> msg = m.instantiate<M>();
-    if (!msg) return false;
-    (core.*add_)(input, *msg, now_s);
-    return true;
+  std::string dataType() const override { return ros::message_traits::datatype<M>(); }
+  std::string md5Sum() const override { return ros::message_traits::md5sum<M>(); }
+
+  void feed(LocalizerCore& core, std::size_t input, const std::uint8_t* data, std::uint32_t size,
+            double now_s) const override {
+    M msg;
+    ros::serialization::IStream stream(const_cast<std::uint8_t*>(data), size);  // IStream only reads
+    ros::serialization::deserialize(stream, msg);
+    (core.*add_)(input, msg, now_s);
   }
 
   bool deliver(LocalizerCore& core, std::size_t input, const void* msg, const std::type_info& type,
