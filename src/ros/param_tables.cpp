@@ -230,7 +230,7 @@ const ParamTable<InputParams>& commonInputParams() {
       field<S>(P("nis_window", "s", "window of the average NIS").positive(),
                [](auto& p) -> auto& { return p.filter.nis_window_s; }),
       field<S>(P("time_offset", "s", "fixed offset: measurement time = stamp + time_offset (data 0.15 s older than "
-                                     "their stamp: -0.15; docs/LATENCY.md)").in(-10.0, 10.0),
+                                     "their stamp: -0.15; Sensor time offsets)").in(-10.0, 10.0),
                [](auto& p) -> auto& { return p.time_offset_s; }),
       field<S>(P("estimate_time_offset", "", "estimate a correction d of the offset online with the vehicle state"),
                [](auto& p) -> auto& { return p.estimate_time_offset; }),
