@@ -1,12 +1,14 @@
 // LocalizerCore with the gps velocity_topic and a gnss_heading input (the velocity gets a local filter of its
 // own, both steer the estimate, a bad velocity message is counted without touching it), and an IMU's
-// orientation next to its estimated gyro bias.
+// orientation next to its estimated gyro bias; the input registry's entries and channels.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
 #include "dkff_localization/ros/input_channel.h"
+#include "dkff_localization/ros/input_registry.h"
 #include "dkff_localization/ros/localizer_core.h"
 
 namespace dkff_localization {
@@ -92,6 +94,30 @@ TEST_F(LocalizerCoreInputsTest, VelocityAndHeadingSteerTheEstimate) {
   EXPECT_EQ(core_->inputStats(1).invalid, 0u);
   ASSERT_TRUE(core_->estimate(4.6, x, P));
   EXPECT_NEAR(x(idx.vx), speed * std::cos(yaw), 0.3);  // the rejected zero velocity never reached it
+}
+
+TEST_F(LocalizerCoreInputsTest, AMessageOfAnotherClassIsRefusedByTheChannel) {
+  // Input 1 is a gnss_heading (sensor_msgs/Imu): a twist given to it reaches neither its converter nor its
+  // counters.
+  EXPECT_FALSE(deliverMessage(*core_, 1, velocity(1.0, 1.0, 0.0), 1.0));
+  EXPECT_EQ(core_->inputStats(1).messages, 0u);
+  EXPECT_TRUE(deliverMessage(*core_, 1, heading(1.0, 0.3), 1.0));
+  EXPECT_EQ(core_->inputStats(1).messages, 1u);
+}
+
+TEST(InputRegistry, EveryTypeHasAnEntryAndAChannel) {
+  for (int t = 0; t <= static_cast<int>(InputType::kGpsVelocity); ++t) {
+    const InputTypeInfo& info = inputType(static_cast<InputType>(t));
+    EXPECT_EQ(static_cast<int>(info.type), t);
+    EXPECT_TRUE(info.channel) << info.name;
+    EXPECT_STREQ(inputTypeName(info.type), info.name.c_str());
+  }
+  EXPECT_EQ(inputType(InputType::kTwist).channel->dataType(), "geometry_msgs/TwistWithCovarianceStamped");
+  EXPECT_EQ(inputType(InputType::kGnssHeading).channel->dataType(), "sensor_msgs/Imu");
+  // gps_velocity comes from a gps input's velocity_topic, never from `type:`.
+  const auto names = configurableInputTypeNames();
+  EXPECT_EQ(names.size(), 11u);
+  EXPECT_EQ(std::count(names.begin(), names.end(), "gps_velocity"), 0);
 }
 
 TEST(LocalizerCoreImuOrientation, TheOrientationHoldsTheYawWhileTheGyroBiasIsEstimated) {
