@@ -1,7 +1,7 @@
 // The input types in one table (src/ros/input_registry.cpp): per type its name, message, parameter keys
 // (param_schema.h), type-specific defaults, rules between keys and message channel (input_channel.h).
 // loadInputParams, the node's subscriptions, the bag replay and the documentation generator
-// (dkff_param_schema) read it; docs/ADDING_A_SENSOR.md shows how a type is added.
+// (dkff_param_schema) read it; docs/ARCHITECTURE.md, "Adding a sensor type" shows how a type is added.
 #pragma once
 
 #include <functional>
