@@ -130,7 +130,10 @@ Keys imuKeys() {
       kUseYawRate,
       field<S>(P("use_pitch_rate", "", "fuse the pitch rate; must be false in 2d").defaultIs3d(),
                [](auto& p) -> auto& { return p.use_pitch_rate; }),
-      field<S>(P("use_longitudinal_accel", "", "specific force along x (with gravity: observes the climb angle; 3d)"),
+      field<S>(P("use_longitudinal_accel", "",
+                 "specific force along x (with gravity: observes the climb angle; 3d). It is g sin(alpha) + dv/dt "
+                 "and no state holds dv/dt: on a vehicle that speeds up and brakes each acceleration reads as a "
+                 "climb, so keep it false there"),
                [](auto& p) -> auto& { return p.use_longitudinal_accel; }),
       field<S>(P("use_orientation_yaw", "", "fuse the absolute yaw of the orientation (ENU, REP-103/145)"),
                [](auto& p) -> auto& { return p.use_orientation_yaw; }),
