@@ -48,50 +48,42 @@ typename LocalFilter<N>::Workspace& LocalFilter<N>::workspace(int dim) {
 template <int N>
 bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
                                   const Vector& x, const MatrixN& M) {
-  gathered_ready_ = false;
   const int d = mm.dimension();
   if (d < 1 || m.z.size() != d || m.R.rows() != d || m.R.cols() != d) return false;
-  if (d <= SparseJacobian::kMaxRows && mm.hasSparseJacobian()) {
-    // H by its columns: no dense H to build and scan. prepareSparse() checks J, r and R.
-    double r[SparseJacobian::kMaxRows];
-    if (!mm.evaluateSparse(x, idx, m.z, r, sparse_)) return false;
-    gathered_ready_ = gathered_.prepareSparse(sparse_, d, state_size_, m.R, r);
-    return gathered_ready_;
-  }
   Workspace& w = workspace(d);
-  if (!mm.evaluateAtPrior(x, M, idx, w.h, w.H, w.R_model)) return false;
-  if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
-  if (w.R_model.size() != 0 && (w.R_model.rows() != d || w.R_model.cols() != d)) return false;
-  mm.residualInto(m.z, w.h, w.r);
-  if (w.r.size() != d) return false;
-  // Rows compared with -h (an equivalent form of h, e.g. a flipped Hesse line): their Jacobian is -H.
-  if (const std::uint32_t flips = mm.residualRowFlips(m.z, w.h)) {
-    for (int k = 0; k < d; ++k) {
-      if ((flips >> k) & 1u) {
-        w.H.row(k) = -w.H.row(k);
-        if (w.R_model.size() != 0) {  // S R_model S
-          w.R_model.row(k) = -w.R_model.row(k);
-          w.R_model.col(k) = -w.R_model.col(k);
+  w.R_model.resize(0, 0);
+  if (d <= SparseJacobian::kMaxRows && mm.hasSparseJacobian()) {  // r and H by its columns in one call
+    w.r.resize(d);
+    if (!mm.evaluateSparse(x, idx, m.z, w.r.data(), sparse_)) return false;
+    sparse_.toDense(d, state_size_, w.H);
+  } else {
+    if (!mm.evaluateAtPrior(x, M, idx, w.h, w.H, w.R_model)) return false;
+    if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
+    if (w.R_model.size() != 0 && (w.R_model.rows() != d || w.R_model.cols() != d)) return false;
+    mm.residualInto(m.z, w.h, w.r);
+    if (w.r.size() != d) return false;
+    // Rows compared with -h (an equivalent form of h, e.g. a flipped Hesse line): their Jacobian is -H.
+    if (const std::uint32_t flips = mm.residualRowFlips(m.z, w.h)) {
+      for (int k = 0; k < d; ++k) {
+        if ((flips >> k) & 1u) {
+          w.H.row(k) = -w.H.row(k);
+          if (w.R_model.size() != 0) {  // S R_model S
+            w.R_model.row(k) = -w.R_model.row(k);
+            w.R_model.col(k) = -w.R_model.col(k);
+          }
         }
       }
     }
+    if (w.R_model.size() != 0) w.R_total = m.R + w.R_model;
   }
-  if (w.R_model.size() != 0) w.R_total = m.R + w.R_model;
-  if (GatheredMeasurement<N>::supports(d, state_size_)) {
-    // prepare() rejects non-finite H or r and an R that is not positive definite.
-    gathered_ready_ = gathered_.prepare(w.H, noise(m, w), w.r);
-    return gathered_ready_;
-  }
-  return w.H.allFinite() && w.r.allFinite();
+  // prepare() rejects non-finite H or r and an R that is not positive definite.
+  return gathered_.prepare(w.H, noise(m, w), w.r);
 }
 
 template <int N>
 bool LocalFilter<N>::score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
                            const MeasurementModel& mm, double& d2) {
-  if (!evaluateInto(m, mm, model.index(), prior.m_dynamic, prior.M)) return false;
-  if (gathered_ready_) return gathered_.mahalanobis(prior.M, prior_factor_, d2);
-  const Workspace& w = workspace(mm.dimension());
-  return informationMahalanobis<N>(w.H, prior.M, noise(m, w), w.r, d2);
+  return evaluateInto(m, mm, model.index(), prior.m_dynamic, prior.M) && gathered_.nis(prior.M, d2);
 }
 
 template <int N>
@@ -99,12 +91,8 @@ bool LocalFilter<N>::accumulate(const Measurement& m, const MeasurementModel& mm
                                 const Vector& x_lin, const MatrixN& M, const VectorN& dx_lin, bool reuse,
                                 MatrixN& Y, VectorN& y, double& r_Rinv_r) {
   if (!reuse && !evaluateInto(m, mm, idx, x_lin, M)) return false;
-  if (gathered_ready_) {
-    gathered_.accumulate(dx_lin, block_, Y, y, r_Rinv_r);  // flushed by the caller before Y is read
-    return true;
-  }
-  const Workspace& w = workspace(mm.dimension());
-  return informationAccumulate<N>(w.H, noise(m, w), w.r, dx_lin, Y, y, r_Rinv_r);
+  gathered_.accumulate(dx_lin, Y, y, r_Rinv_r);
+  return true;
 }
 
 template <int N>
@@ -112,8 +100,6 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
                             const std::vector<const Measurement*>& measurements, LocalContribution<N>& out) {
   const StateIndex& idx = model.index();
   accepted_.clear();
-  block_.k = 0;
-  prior_factor_.columns = 0;  // a new prior
   MatrixN& Y = Y_[work_];  // the other buffer holds the support information
   Y.setZero(state_size_, state_size_);
   y_.setZero(state_size_);
@@ -183,16 +169,9 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
     return false;
   }
 
-  // Local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20), on the observed states only; dx = P_i y
-  // is needed only to relinearize.
-  block_.flushInto(Y, y_);
-  symmetrizeFromUpper(Y);
-  const bool iterate = config_.max_iterations > 1;
-  double y_P_y = 0.0, consistency = 0.0;
-  int dof = 0;
-  bool have_consistency = false;  // from the same factorization, when no iteration changes Y and y
-  if (!posterior(prior, Y, y_, iterate, y_P_y, dx_, iterate ? nullptr : &consistency, &dof,
-                 have_consistency)) {
+  // Local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20); dx = P_i y is needed only to relinearize.
+  double y_P_y = 0.0;
+  if (!localPosterior<N>(prior.M_inv, Y, y_, dx_, y_P_y)) {
     stats_.rejected_invalid += accepted_.size();
     return false;
   }
@@ -213,22 +192,17 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
       ok = ok && accumulate(*a.measurement, *a.model, idx, x_lin_, prior.M, dx_lin, false, Y_next_, y_next_,
                             unused);
     }
-    if (!ok) {  // h undefined at the iterate: keep the last good linearization
-      block_.k = 0;
-      break;
-    }
-    block_.flushInto(Y_next_, y_next_);
-    symmetrizeFromUpper(Y_next_);
+    if (!ok) break;  // h undefined at the iterate: keep the last good linearization
     double unused_q = 0.0;
-    bool unused_flag = false;
-    if (!posterior(prior, Y_next_, y_next_, true, unused_q, dx_next_, nullptr, nullptr, unused_flag)) break;
+    if (!localPosterior<N>(prior.M_inv, Y_next_, y_next_, dx_next_, unused_q)) break;
     const double change = (dx_next_ - dx_).norm();
     Y.swap(Y_next_), y_.swap(y_next_), dx_.swap(dx_next_);
     if (change <= 1e-10 * (1.0 + dx_.norm())) break;
   }
 
   // Fault detection: x_i - m against N(0, M - P_i), in information form.
-  if (!have_consistency) consistency = observedLocalMasterStatistic<N>(Y, y_, prior.M, dof);
+  int dof = 0;
+  const double consistency = observedLocalMasterStatistic<N>(Y, y_, prior.M, dof);
   stats_.nis = nis;
   monitor_.addNis(prior.t_s, nis, dof_nis);
   stats_.nis_average = monitor_.nisAverage();
@@ -243,30 +217,12 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
     return false;
   }
   stats_.used += accepted_.size();
-  out.Y = &Y;  // symmetric (symmetrizeFromUpper)
+  out.Y = &Y;
   out.y = &y_;
   // A consistent contribution becomes the support information: the buffers swap roles (no copy), and the
   // next update writes into the other one (out stays valid until then).
   if (consistent) has_support_ = true, support_time_s_ = prior.t_s, work_ = 1 - work_;
   return true;
-}
-
-template <int N>
-bool LocalFilter<N>::posterior(const FeedbackPrior<N>& prior, const MatrixN& Y, const VectorN& y,
-                               bool want_dx, double& y_P_y, VectorN& dx, double* consistency, int* dof,
-                               bool& have_consistency) {
-  have_consistency = false;
-  if (observedPosterior<N>(Y, y, prior.M, want_dx, y_P_y, dx, consistency, dof)) {
-    have_consistency = consistency != nullptr;
-    return true;
-  }
-  // Fallback (state sizes beyond its stack storage, or M_cc not numerically positive definite): the full
-  // n x n solve.
-  info_llt_.compute(prior.M_inv + Y);
-  if (info_llt_.info() != Eigen::Success) return false;
-  dx = info_llt_.solve(y);
-  y_P_y = y.dot(dx);
-  return dx.allFinite() && std::isfinite(y_P_y);
 }
 
 template <int N>
@@ -281,8 +237,6 @@ bool LocalFilter<N>::probe(const FeedbackPrior<N>& prior, const MotionModel& mod
   Y.setZero(state_size_, state_size_);
   VectorN y = VectorN::Zero(state_size_);
   dx_.setZero(state_size_);
-  block_.k = 0;
-  prior_factor_.columns = 0;
   double unused = 0.0;
   int count = 0;
   for (const Measurement* m : measurements) {
@@ -300,9 +254,7 @@ bool LocalFilter<N>::probe(const FeedbackPrior<N>& prior, const MotionModel& mod
       ++count;
     }
   }
-  block_.flushInto(Y, y);
   if (count == 0) return false;
-  symmetrizeFromUpper(Y);
   const Eigen::SelfAdjointEigenSolver<MatrixN> es(Y);
   if (es.info() != Eigen::Success) return false;
   const double largest = es.eigenvalues().cwiseAbs().maxCoeff();

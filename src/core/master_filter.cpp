@@ -4,7 +4,6 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "dkff_localization/core/small_cholesky.h"
 
 namespace dkff_localization {
 namespace core {
@@ -13,11 +12,10 @@ template <typename MatrixType>
 bool makeSymmetricPositiveDefinite(MatrixType& A, double min_eigenvalue) {
   if (!allFiniteCoeffs(A)) return false;
   A = (0.5 * (A + A.transpose())).eval();
-  typename MatrixType::PlainObject L = A;
-  constexpr int kFixed = MatrixType::RowsAtCompileTime;
-  if (small::choleskyInPlace<kFixed>(L.data(), static_cast<int>(L.rows()))) return true;
+  using Plain = typename MatrixType::PlainObject;
+  if (Eigen::LLT<Plain>(A).info() == Eigen::Success) return true;
   // Rare path: clamp the eigenvalues (relative to the largest, so that the repair is scale-free).
-  Eigen::SelfAdjointEigenSolver<typename MatrixType::PlainObject> es(A);
+  Eigen::SelfAdjointEigenSolver<Plain> es(A);
   if (es.info() != Eigen::Success) return false;
   auto lambda = es.eigenvalues().eval();
   const double floor = min_eigenvalue * std::max(1.0, lambda.cwiseAbs().maxCoeff());
@@ -26,39 +24,6 @@ bool makeSymmetricPositiveDefinite(MatrixType& A, double min_eigenvalue) {
   A = (0.5 * (A + A.transpose())).eval();
   return allFiniteCoeffs(A);
 }
-
-namespace {
-
-// makeSymmetricPositiveDefinite that also keeps the Cholesky factor L of the result when the common path (A
-// already positive definite) finds it; have_factor false after a repair.
-template <typename MatrixType>
-bool repairKeepingFactor(MatrixType& A, MatrixType& L, bool& have_factor) {
-  have_factor = false;
-  if (!allFiniteCoeffs(A)) return false;
-  const Eigen::Index n = A.rows();
-  for (Eigen::Index j = 0; j < n; ++j) {
-    for (Eigen::Index i = j + 1; i < n; ++i) A(i, j) = A(j, i) = 0.5 * (A(i, j) + A(j, i));
-  }
-  L = A;
-  constexpr int kFixed = MatrixType::RowsAtCompileTime;
-  if (small::choleskyInPlace<kFixed>(L.data(), static_cast<int>(n))) return have_factor = true;
-  return makeSymmetricPositiveDefinite(A);
-}
-
-// A^-1 of a symmetric positive definite A (column-major storage); false unless positive definite. L and
-// work: scratch of A's size.
-template <typename MatrixType>
-bool inverseSpd(const MatrixType& A, MatrixType& inv, MatrixType& L, MatrixType& work) {
-  constexpr int kFixed = MatrixType::RowsAtCompileTime;
-  const int n = static_cast<int>(A.rows());
-  L = A;
-  if (!small::choleskyInPlace<kFixed>(L.data(), n)) return false;
-  inv.resize(n, n), work.resize(n, n);
-  small::inverseFromCholesky<kFixed>(L.data(), n, inv.data(), work.data());
-  return true;
-}
-
-}  // namespace
 
 template <int N>
 MasterFilter<N>::MasterFilter(int state_size) : n_(state_size) {
@@ -77,7 +42,6 @@ bool MasterFilter<N>::set(double t_s, const Vector& x, const Matrix& P) {
   t_s_ = t_s;
   m_ = x;
   M_ = M;
-  factor_valid_ = false;
   return true;
 }
 
@@ -114,8 +78,7 @@ void MasterFilter<N>::predictTo(double t_s, const MotionModel& model) {
   const MatrixN Gt = G.transpose();
   MatrixN M = Q_dyn_;
   for (int c = 0; c < count; ++c) M.col(nz[c].i) += nz[c].f * Gt.col(nz[c].k);
-  // The factor of the predicted M is kept for feedback()'s M^-1.
-  if (!repairKeepingFactor(M, factor_, factor_valid_)) return;
+  if (!makeSymmetricPositiveDefinite(M)) return;
   m_ = x_dyn_;
   M_ = M;
 }
@@ -125,7 +88,6 @@ bool MasterFilter<N>::inflate(const MatrixN& dM) {
   MatrixN M = M_ + dM;
   if (!makeSymmetricPositiveDefinite(M)) return false;
   M_ = M;
-  factor_valid_ = false;
   return true;
 }
 
@@ -135,14 +97,10 @@ bool MasterFilter<N>::feedback(FeedbackPrior<N>& prior) const {
   prior.m = m_;
   prior.M = M_;
   prior.m_dynamic = m_;
-  if (factor_valid_) {  // M's factor from the prediction
-    MatrixN work(n_, n_);
-    prior.M_inv.resize(n_, n_);
-    small::inverseFromCholesky<N>(factor_.data(), n_, prior.M_inv.data(), work.data());
-  } else {
-    MatrixN L, work;
-    if (!inverseSpd(M_, prior.M_inv, L, work)) return false;  // symmetric by construction
-  }
+  const Eigen::LLT<MatrixN> llt(M_);
+  if (llt.info() != Eigen::Success) return false;
+  prior.M_inv = llt.solve(MatrixN::Identity(n_, n_));
+  prior.M_inv = (0.5 * (prior.M_inv + prior.M_inv.transpose())).eval();
   return allFiniteCoeffs(prior.M_inv);
 }
 
@@ -159,24 +117,20 @@ bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContributio
     info += *contributions[i].Y;
     y += *contributions[i].y;
   }
-  // Symmetric by construction (M^-1 and each Y_i are mirrored); the factorization reads the lower triangle.
   // Cholesky of the Jacobi-scaled information D^-1/2 A D^-1/2 (unit diagonal): the states have different
   // units, so conditioning is judged after scaling.
   const VectorN d = info.diagonal();
   if (!(d.array() > 0.0).all() || !d.allFinite()) return false;
   const VectorN s = d.cwiseSqrt().cwiseInverse();
-  MatrixN L = s.asDiagonal() * info * s.asDiagonal();
-  if (!small::choleskyInPlace<N>(L.data(), n_)) return false;
+  const Eigen::LLT<MatrixN> llt(s.asDiagonal() * info * s.asDiagonal());
+  if (llt.info() != Eigen::Success) return false;
   // With a unit diagonal the largest Cholesky pivot is <= 1, so a smallest pivot^2 above 1e-14 bounds the
   // (scaled) condition number estimate (max/min pivot)^2 below 1e14.
-  const double min_pivot = L.diagonal().minCoeff();
+  const double min_pivot = llt.matrixLLT().diagonal().minCoeff();
   if (!(min_pivot * min_pivot > 1e-14)) return false;
-  VectorN dx = s.cwiseProduct(y);
-  small::solveCholesky<N>(L.data(), n_, dx.data());
-  dx = s.cwiseProduct(dx);
-  MatrixN P(n_, n_), work(n_, n_);
-  small::inverseFromCholesky<N>(L.data(), n_, P.data(), work.data());  // symmetric by construction
-  P = s.asDiagonal() * P * s.asDiagonal();
+  const VectorN dx = s.cwiseProduct(llt.solve(s.cwiseProduct(y)));  // x - m = P sum y_i
+  MatrixN P = s.asDiagonal() * llt.solve(MatrixN::Identity(n_, n_)) * s.asDiagonal();
+  P = (0.5 * (P + P.transpose())).eval();
   if (!allFiniteCoeffs(dx) || !allFiniteCoeffs(P)) return false;
   x_dyn_ = prior.m;
   x_dyn_ += dx;
@@ -184,7 +138,6 @@ bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContributio
   if (!allFiniteCoeffs(x_dyn_)) return false;
   m_ = x_dyn_;
   M_ = P;
-  factor_valid_ = false;
   return true;
 }
 

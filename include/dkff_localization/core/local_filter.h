@@ -105,26 +105,18 @@ class LocalFilter {
   };
   Workspace& workspace(int dim);
   /// Evaluates mm at x (linearizing at the prior of covariance M) into the workspace of its dimension (h, H,
-  /// r) and prepares gathered_ from it (or, for sizes it does not take, clears gathered_ready_). False if not
-  /// evaluable.
+  /// r) and prepares gathered_ from it. False if not evaluable (h undefined, sizes, non-finite values, R not
+  /// positive definite).
   bool evaluateInto(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx, const Vector& x,
                     const MatrixN& M);
-  /// Evaluates the model at the prior mean; d2 = r^T S^-1 r with S = H M H^T + R. False if not evaluable
-  /// (h undefined, sizes, non-finite values, S or R not positive definite).
+  /// Evaluates the model at the prior mean; d2 = r^T S^-1 r with S = H M H^T + R. False if not evaluable.
   bool score(const FeedbackPrior<N>& prior, const MotionModel& model, const Measurement& m,
              const MeasurementModel& mm, double& d2);
   /// Adds H^T R^-1 H to Y and H^T R^-1 (r + H dx_lin) to y, and r^T R^-1 r to r_Rinv_r, with h, H evaluated
-  /// at x_lin (or, with reuse, taken from the workspace filled by score() at the prior). False if not
-  /// evaluable.
+  /// at x_lin (or, with reuse, as score() left them at the prior). False if not evaluable.
   bool accumulate(const Measurement& m, const MeasurementModel& mm, const StateIndex& idx,
                   const Vector& x_lin, const MatrixN& M, const VectorN& dx_lin, bool reuse, MatrixN& Y,
                   VectorN& y, double& r_Rinv_r);
-
-  /// y^T P_i y and (with want_dx) dx = P_i y of the local posterior P_i^-1 = M^-1 + Y. With consistency
-  /// non-null it may also compute the local-vs-master statistic from the same factor (have_consistency
-  /// tells). False if not PD.
-  bool posterior(const FeedbackPrior<N>& prior, const MatrixN& Y, const VectorN& y, bool want_dx,
-                 double& y_P_y, VectorN& dx, double* consistency, int* dof, bool& have_consistency);
 
   LocalFilterConfig config_;
   int state_size_;
@@ -141,12 +133,8 @@ class LocalFilter {
   int work_ = 0;
   MatrixN Y_next_;
   VectorN y_, y_next_, dx_, dx_next_;
-  Eigen::LLT<MatrixN> info_llt_;  // fallback of the posterior for state sizes observedPosterior does not take
   GatheredMeasurement<N> gathered_;  // the measurement last evaluated (score() -> accumulate() reuse)
   SparseJacobian sparse_;            // H of a model with evaluateSparse()
-  ColumnBlock block_;                // the current run of measurements on the same columns (accumulate())
-  PriorFactor prior_factor_;  // chol(M_cc) of the current run's columns at this update's prior (score())
-  bool gathered_ready_ = false;
   bool has_support_ = false;
   double support_time_s_ = 0.0;
 };

@@ -52,8 +52,6 @@ class MasterFilter {
     double f;
   };
   std::vector<Coupling> nonzero_;
-  MatrixN factor_;             // Cholesky factor of M_ (lower triangle) when factor_valid_
-  bool factor_valid_ = false;  // set by predictTo(), cleared by every other change of M_
 };
 
 /// Symmetrizes A and, if its Cholesky factorization fails or it has non-positive eigenvalues, clamps its
