@@ -1,5 +1,5 @@
-// Per-input time-offset parameters (issue 8, docs/LATENCY.md). Flat keys on the input so that a misspelled
-// one is reported like every other input key.
+// The time-offset seeds (docs/NODE.md): applied over the inputs' time_offset, and written by
+// ~save_time_offsets. The per-input keys are in the schema (param_tables.cpp).
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -22,26 +22,6 @@ std::string yamlQuoted(const std::string& name) {
 
 }  // namespace
 
-void loadTimeOffsetParams(const ParamReader& r, InputParams& p) {
-  p.time_offset_s = r.getDouble("time_offset", p.time_offset_s);
-  if (!std::isfinite(p.time_offset_s) || std::abs(p.time_offset_s) > 10.0) {
-    r.fail("time_offset", "must be a finite number of seconds in [-10, 10]");
-  }
-  p.estimate_time_offset = r.getBool("estimate_time_offset", p.estimate_time_offset);
-  core::TimeOffsetConfig& c = p.time_offset_estimation;
-  // The estimated part d is a correction to time_offset: its prior mean is 0 (seed a run with the last
-  // estimate through time_offset), so the first-order time shift is only taken over the correction.
-  c.prior_s = 0.0;
-  c.prior_stddev_s = r.getPositive("time_offset_stddev", c.prior_stddev_s);
-  c.bound_s = r.getPositive("time_offset_bound", c.bound_s);
-  c.process_noise_s2_per_s = r.getNonNegative("time_offset_process_noise", c.process_noise_s2_per_s);
-  c.observability_probability = r.getDouble("time_offset_observability", c.observability_probability);
-  if (!(c.observability_probability >= 0.0 && c.observability_probability < 1.0)) {
-    r.fail("time_offset_observability", "must be a probability in [0, 1)");
-  }
-  if (c.bound_s < c.prior_stddev_s) r.fail("time_offset_bound", "must be >= time_offset_stddev");
-}
-
 void applyTimeOffsetSeeds(const ParamReader& seeds, std::vector<InputParams>& inputs) {
   for (InputParams& in : inputs) {
     if (!seeds.has(in.name)) continue;
@@ -55,7 +35,7 @@ void applyTimeOffsetSeeds(const ParamReader& seeds, std::vector<InputParams>& in
 std::string timeOffsetSeedsYaml(const LocalizerCore& core, double stamp_s) {
   std::ostringstream out;
   out << "# dkff_localization time offsets at t = " << std::fixed << std::setprecision(3) << stamp_s
-      << " s (docs/LATENCY.md). Load this file over the\n"
+      << " s (docs/NODE.md). Load this file over the\n"
          "# configuration (rosparam load, <rosparam file> in the node's namespace, dkff_replay --config):\n"
          "# each value replaces its input's time_offset [s]; an online estimate goes on from there.\n";
   out << std::defaultfloat << std::setprecision(6) << "time_offset_seeds:\n";
