@@ -41,7 +41,9 @@ struct InputRow {
 /// "1 (3 for camera_lines)": the most common default, then the others with their types.
 std::string mergedDefault(const InputRow& row) {
   std::vector<std::pair<std::string, std::vector<std::string>>> groups;  // default -> types, in first-seen order
-  for (const auto& [type, text] : row.defaults) {
+  for (const auto& entry : row.defaults) {
+    const std::string& type = entry.first;
+    const std::string& text = entry.second;  // a named reference: C++17 lambdas cannot capture a structured binding
     auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == text; });
     if (it == groups.end()) groups.push_back({text, {type}});
     else it->second.push_back(type);
