@@ -12,7 +12,7 @@ SOURCE_WS := source $(WS)/devel/setup.bash
 CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DDKFF_PYDEPS_DIR=$(BUILD)/pydeps -j$(JOBS)
 
-.PHONY: all setup link-ws build test test-quick test-multihost test-soak test-core test-ros test-python lint colcon-check install-check benchmark demo evaluate fuzz clean
+.PHONY: all setup link-ws build test side-builds colcon-build fuzz-build test-quick test-multihost test-soak test-core test-ros test-python lint colcon-check install-check benchmark demo evaluate fuzz clean
 
 all: build
 
@@ -41,17 +41,30 @@ link-ws:
 build: setup link-ws
 	$(CATKIN_MAKE)
 
-# Every test: linters, gtest + rostest (catkin run_tests), Python tests, and the colcon build of the package.
+# Every test: linters, gtest + rostest (catkin run_tests), Python tests, the colcon build of the package, the
+# install check and the fuzzer. The colcon and fuzzer builds (CPU-bound, about a third of the CPU time) run at
+# nice 19 beside the rostests and Python tests, which mostly wait on the clock (simulators and bags at real
+# time); their log is $(RESULTS)/side-builds.log. The checks that use them run afterwards.
 test: build lint
 	@rm -rf $(RESULTS) && mkdir -p $(RESULTS)
 	$(CATKIN_MAKE) tests
-	$(SOURCE_WS) && $(CATKIN_MAKE) run_tests -j1
-	$(SOURCE_WS) && cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
-	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
+	@echo "make test: colcon and fuzzer builds at nice 19 in the background ($(RESULTS)/side-builds.log)"; \
+	nice -n 19 $(MAKE) --no-print-directory side-builds > $(RESULTS)/side-builds.log 2>&1 & side=$$!; \
+	status=0; \
+	$(SOURCE_WS) && $(CATKIN_MAKE) run_tests -j1 || status=1; \
+	if [ $$status = 0 ]; then cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
+	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml || status=1; fi; \
+	wait $$side || { echo "make test: the background builds failed:"; tail -n 40 $(RESULTS)/side-builds.log; \
+	  status=1; }; \
+	exit $$status
 	$(MAKE) --no-print-directory colcon-check
 	$(MAKE) --no-print-directory install-check
 	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
+
+# The builds that `make test` overlaps with its rostests (each is up to date afterwards, so colcon-check and
+# fuzz only check).
+side-builds: colcon-build fuzz-build
 
 # For iterating: the same linters, gtests, rostests and Python tests without the long robustness_soak, the colcon
 # build, the install check and the fuzzer (CI runs `make test`).
@@ -90,11 +103,13 @@ install-check: build
 
 # The package must also build with colcon (python3-colcon-ros) in a user's workspace; its install space then
 # answers --help for every executable from a copy in /tmp (tools/check_install.sh, help mode).
-colcon-check: setup
+colcon-check: colcon-build
+	bash $(ROOT)/tools/check_install.sh $(COLCON_WS)/install $(BUILD)/pydeps help
+
+colcon-build: setup
 	$(call link_package,$(COLCON_WS)/src/dkff_localization)
 	cd $(COLCON_WS) && colcon build --event-handlers console_direct- --cmake-args -DCMAKE_BUILD_TYPE=Release \
 	  -DCATKIN_ENABLE_TESTING=OFF -DPYTHON_EXECUTABLE=/usr/bin/python3 -DDKFF_PYDEPS_DIR=$(BUILD)/pydeps
-	bash $(ROOT)/tools/check_install.sh $(COLCON_WS)/install $(BUILD)/pydeps help
 
 # Every core benchmark once, then the fusion epochs as the figures in docs/PERFORMANCE.md are read: 15
 # repetitions of 0.1 s, the minimum / median / maximum of thread CPU time (the machine's load makes single runs
@@ -124,15 +139,18 @@ evaluate: build
 # a crashing input lands in .build/fuzz/artifacts (reproduce: .build/fuzz/fuzz_measurements <file>).
 FUZZ_SECONDS ?= 60
 FUZZ := $(BUILD)/fuzz
-fuzz: build
-	cmake -S $(ROOT)/test/fuzz -B $(FUZZ) -DCMAKE_CXX_COMPILER=clang++ -DDKFF_MSG_INCLUDE_DIR=$(WS)/devel/include
-	cmake --build $(FUZZ) -j$(JOBS)
+fuzz: build fuzz-build
 	@mkdir -p $(FUZZ)/corpus $(FUZZ)/artifacts
 	@python3 -c 'import random, sys; r = random.Random(1); [open("%s/seed%d" % (sys.argv[1], i), "wb").write(bytes([i]) + \
 	  bytes(r.randrange(256) for _ in range(3000))) for i in range(4)]' $(FUZZ)/corpus
 	$(FUZZ)/fuzz_measurements -max_total_time=$(FUZZ_SECONDS) -max_len=4096 -len_control=0 -timeout=60 \
 	  -artifact_prefix=$(FUZZ)/artifacts/ -print_final_stats=1 $(FUZZ)/corpus 2>&1 | grep -v -e '^#' -e NEW_FUNC ; \
 	  exit $${PIPESTATUS[0]}
+
+# Needs the message headers of `make build` (not a prerequisite: `make test` runs it beside catkin run_tests).
+fuzz-build:
+	cmake -S $(ROOT)/test/fuzz -B $(FUZZ) -DCMAKE_CXX_COMPILER=clang++ -DDKFF_MSG_INCLUDE_DIR=$(WS)/devel/include
+	cmake --build $(FUZZ) -j$(JOBS)
 
 clean:
 	rm -rf $(BUILD)
