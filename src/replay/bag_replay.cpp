@@ -65,7 +65,7 @@ BagReplay::BagReplay(const LocalizerParams& params, ReplayOptions options)
 BagReplay::~BagReplay() {
   if (estimate_csv_ != nullptr) std::fclose(estimate_csv_);
   if (status_csv_ != nullptr) std::fclose(status_csv_);
-  if (writing_bag_) out_.close();
+  if (writing_bag_) out_->close();
 }
 
 std::optional<HdMap> BagReplay::readMap(const std::string& path) const {
@@ -112,7 +112,8 @@ ReplayResult BagReplay::run() {
     result_.had_map = true;
   }
   if (!options_.output_bag.empty()) {
-    out_.open(options_.output_bag, rosbag::bagmode::Write);
+    out_ = std::make_unique<rosbag::Bag>(options_.output_bag, rosbag::bagmode::Write);
+    status_topic_ = "/" + normalizeTopic(options_.node_name) + "/local_filters";
     writing_bag_ = true;
   }
   if (!options_.estimate_csv.empty()) {
@@ -155,134 +156,139 @@ ReplayResult BagReplay::run() {
 }
 
 bool BagReplay::wanted(const rosbag::ConnectionInfo& c) const {
-  const std::string topic = normalizeTopic(c.topic);
-  if (topic == "tf" || topic == "tf_static") return true;
-  if (c.datatype == kHdMapType && options_.map_bag.empty()) return true;
-  auto has = [&topic](const std::vector<std::string>& topics) {
-    return std::find(topics.begin(), topics.end(), topic) != topics.end();
-  };
-  if (has(input_topics_) || has(info_topics_)) return true;
-  if (options_.output_bag.empty()) return false;
-  for (const auto& copy : options_.copy_topics) {
-    if (normalizeTopic(copy) == topic) return true;
+  const Route r = routeOf(c.topic, c.datatype);
+  return r.tf || r.tf_static || r.map || r.copy || !r.inputs.empty() || !r.infos.empty();
+}
+
+BagReplay::Route BagReplay::routeOf(const std::string& raw_topic, const std::string& datatype) const {
+  const std::string topic = normalizeTopic(raw_topic);
+  Route r;
+  r.tf = topic == "tf";
+  r.tf_static = topic == "tf_static";
+  r.map = datatype == kHdMapType && options_.map_bag.empty();
+  for (std::size_t i = 0; i < params_.inputs.size(); ++i) {
+    if (!info_topics_[i].empty() && info_topics_[i] == topic) r.infos.push_back(i);
+    if (input_topics_[i] == topic) r.inputs.push_back(i);
   }
-  return false;
+  if (!options_.output_bag.empty()) {
+    for (const auto& copy : options_.copy_topics) r.copy = r.copy || normalizeTopic(copy) == topic;
+  }
+  return r;
 }
 
 void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
-  const std::string topic = normalizeTopic(m.getTopic());
-  if (topic == "tf" || topic == "tf_static") {
+  auto found = routes_.find(&m.getTopic());
+  if (found == routes_.end()) found = routes_.emplace(&m.getTopic(), routeOf(m.getTopic(), m.getDataType())).first;
+  const Route& route = found->second;
+  if (route.tf || route.tf_static) {
     if (tf2_msgs::TFMessage::ConstPtr tf = m.instantiate<tf2_msgs::TFMessage>()) {
       for (const auto& t : tf->transforms) {
         try {
-          tf_->setTransform(t, "bag", topic == "tf_static");
+          tf_->setTransform(t, "bag", route.tf_static);
         } catch (const std::exception&) {
           // A malformed transform (NaN, empty frame) is skipped, as the node's listener would.
         }
       }
     }
-  } else if (m.getDataType() == kHdMapType && options_.map_bag.empty()) {
+  } else if (route.map) {
     if (HdMap::ConstPtr map = m.instantiate<HdMap>()) {
       CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
       core_->setMap(*map);
       result_.had_map = true;
     }
   }
-  for (std::size_t i = 0; i < params_.inputs.size(); ++i) {
-    const InputParams& in = params_.inputs[i];
-    if (!info_topics_[i].empty() && info_topics_[i] == topic) {
-      if (auto msg = m.instantiate<sensor_msgs::CameraInfo>()) {
-        CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
-        core_->addCameraInfo(i, *msg);
-      }
-    }
-    if (input_topics_[i] != topic) continue;
-    CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
-    bool used = true;
-    switch (in.type) {
-      case InputType::kGps:
-        if (auto msg = m.instantiate<sensor_msgs::NavSatFix>())
-          core_->addGps(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kOdometry:
-        if (auto msg = m.instantiate<nav_msgs::Odometry>())
-          core_->addOdometry(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kImu:
-        if (auto msg = m.instantiate<sensor_msgs::Imu>())
-          core_->addImu(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kSteering:
-        if (auto msg = m.instantiate<SteeringAngle>())
-          core_->addSteering(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kRoadHeight:
-        if (auto msg = m.instantiate<RoadHeight>())
-          core_->addRoadHeight(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kPoints3d:
-        if (auto msg = m.instantiate<PointDetectionArray>())
-          core_->addPointDetections(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kCameraPoints:
-        if (auto msg = m.instantiate<ImagePointArray>())
-          core_->addCameraPoints(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kCameraLines:
-        if (auto msg = m.instantiate<ImageLineArray>())
-          core_->addCameraLines(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kPose:
-        if (auto msg = m.instantiate<geometry_msgs::PoseWithCovarianceStamped>())
-          core_->addPose(i, *msg, now_s);
-        else
-          used = false;
-        break;
-      case InputType::kTwist:
-      case InputType::kGpsVelocity:
-        if (auto msg = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
-          if (in.type == InputType::kTwist)
-            core_->addTwist(i, *msg, now_s);
-          else
-            core_->addGpsVelocity(i, *msg, now_s);
-        } else {
-          used = false;
-        }
-        break;
-      case InputType::kGnssHeading:
-        if (auto msg = m.instantiate<sensor_msgs::Imu>())
-          core_->addGnssHeading(i, *msg, now_s);
-        else
-          used = false;
-        break;
-    }
-    if (used) {
-      ++result_.messages;
-    } else {
-      std::fprintf(stderr, "dkff_replay: %s is %s, not the type input '%s' expects; skipped\n",
-                   m.getTopic().c_str(), m.getDataType().c_str(), in.name.c_str());
+  for (std::size_t i : route.infos) {
+    if (auto msg = m.instantiate<sensor_msgs::CameraInfo>()) {
+      CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
+      core_->addCameraInfo(i, *msg);
     }
   }
-  if (writing_bag_) {
-    for (const auto& copy : options_.copy_topics) {
-      if (normalizeTopic(copy) == topic) out_.write(m.getTopic(), m.getTime(), m);
-    }
+  for (std::size_t i : route.inputs) addInput(i, m, now_s);
+  if (writing_bag_ && route.copy) out_->write(m.getTopic(), m.getTime(), m);
+}
+
+void BagReplay::addInput(std::size_t i, const rosbag::MessageInstance& m, double now_s) {
+  const InputParams& in = params_.inputs[i];
+  CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
+  bool used = true;
+  switch (in.type) {
+    case InputType::kGps:
+      if (auto msg = m.instantiate<sensor_msgs::NavSatFix>())
+        core_->addGps(i, *msg, now_s);
+      else
+        used = false;
+      break;
+    case InputType::kOdometry:
+      if (auto msg = m.instantiate<nav_msgs::Odometry>())
+        core_->addOdometry(i, *msg, now_s);
+      else
+        used = false;
+      break;
+    case InputType::kImu:
+      if (auto msg = m.instantiate<sensor_msgs::Imu>())
+        core_->addImu(i, *msg, now_s);
+      else
+        used = false;
+      break;
+    case InputType::kSteering:
+      if (auto msg = m.instantiate<SteeringAngle>())
+        core_->addSteering(i, *msg, now_s);
+      else
+        used = false;
+      break;
+    case InputType::kRoadHeight:
+      if (auto msg = m.instantiate<RoadHeight>())
+        core_->addRoadHeight(i, *msg, now_s);
+      else
+        used = false;
+      break;
+    case InputType::kPoints3d:
+      if (auto msg = m.instantiate<PointDetectionArray>())
+        core_->addPointDetections(i, *msg, now_s);
+      else
+        used = false;
+      break;
+    case InputType::kCameraPoints:
+      if (auto msg = m.instantiate<ImagePointArray>())
+        core_->addCameraPoints(i, *msg, now_s);
+      else
+        used = false;
+      break;
+    case InputType::kCameraLines:
+      if (auto msg = m.instantiate<ImageLineArray>())
+        core_->addCameraLines(i, *msg, now_s);
+      else
+        used = false;
+      break;
+    case InputType::kPose:
+      if (auto msg = m.instantiate<geometry_msgs::PoseWithCovarianceStamped>())
+        core_->addPose(i, *msg, now_s);
+      else
+        used = false;
+      break;
+    case InputType::kTwist:
+    case InputType::kGpsVelocity:
+      if (auto msg = m.instantiate<geometry_msgs::TwistWithCovarianceStamped>()) {
+        if (in.type == InputType::kTwist)
+          core_->addTwist(i, *msg, now_s);
+        else
+          core_->addGpsVelocity(i, *msg, now_s);
+      } else {
+        used = false;
+      }
+      break;
+    case InputType::kGnssHeading:
+      if (auto msg = m.instantiate<sensor_msgs::Imu>())
+        core_->addGnssHeading(i, *msg, now_s);
+      else
+        used = false;
+      break;
+  }
+  if (used) {
+    ++result_.messages;
+  } else {
+    std::fprintf(stderr, "dkff_replay: %s is %s, not the type input '%s' expects; skipped\n",
+                 m.getTopic().c_str(), m.getDataType().c_str(), in.name.c_str());
   }
 }
 
@@ -300,8 +306,8 @@ void BagReplay::emitOutputs(double t_s) {
     have_estimate = core_->odometry(t_s, odom);
   }
   if (writing_bag_) {
-    out_.write("/" + normalizeTopic(options_.node_name) + "/local_filters", stamp, status);
-    if (have_estimate) out_.write("/odometry/filtered", stamp, odom);
+    out_->write(status_topic_, stamp, status);
+    if (have_estimate) out_->write("/odometry/filtered", stamp, odom);
   }
   if (status_csv_ != nullptr && t_s >= next_status_s_) {
     next_status_s_ = t_s + options_.status_period_s;

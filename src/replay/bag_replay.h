@@ -13,6 +13,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "dkff_localization/ros/localizer_core.h"
@@ -50,9 +51,16 @@ class BagReplay {
   ReplayResult run();
 
  private:
+  /// What the replay does with the messages of one connection, worked out once per connection.
+  struct Route {
+    bool tf = false, tf_static = false, map = false, copy = false;
+    std::vector<std::size_t> inputs, infos;  ///< indices into params_.inputs
+  };
   /// A connection the replay reads: an input, its CameraInfo, TF, the map, or a --copy topic.
   bool wanted(const rosbag::ConnectionInfo& c) const;
+  Route routeOf(const std::string& topic, const std::string& datatype) const;
   void onMessage(const rosbag::MessageInstance& m, double now_s);
+  void addInput(std::size_t i, const rosbag::MessageInstance& m, double now_s);
   void emitOutputs(double t_s);
   void writeStatusCsv(double t_s);
   std::optional<HdMap> readMap(const std::string& path) const;
@@ -62,7 +70,12 @@ class BagReplay {
   std::vector<std::string> input_topics_, info_topics_;  ///< per input, normalized (info: "" = none)
   std::shared_ptr<tf2::BufferCore> tf_;
   std::unique_ptr<LocalizerCore> core_;
-  rosbag::Bag out_;
+  /// Keyed by the address of the connection's topic (MessageInstance::getTopic() refers to the bag's own
+  /// ConnectionInfo, one per connection): no string is built or compared per message.
+  std::unordered_map<const std::string*, Route> routes_;
+  /// Only with --output: each rosbag::Bag constructs an encryptor plugin loader (a rospack crawl).
+  std::unique_ptr<rosbag::Bag> out_;
+  std::string status_topic_;  ///< <node_name>/local_filters in the output bag
   bool writing_bag_ = false;
   std::FILE* estimate_csv_ = nullptr;
   std::FILE* status_csv_ = nullptr;

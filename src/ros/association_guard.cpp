@@ -21,12 +21,12 @@ std::string associationProblem(const core::Measurement& m, const core::Vector& x
   const Eigen::Matrix2d P_xy = P.block<2, 2>(idx.x, idx.x);
   const double position_stddev_m =
       std::sqrt(std::max(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(P_xy).eigenvalues().maxCoeff(), 0.0));
-  std::ostringstream why;
   if (m.candidates.size() == 1) {
     // Where the estimate may put an element at the edge of the search radius: position and heading.
     const double yaw_stddev_rad = std::sqrt(std::max(P(idx.yaw, idx.yaw), 0.0));
     const double spread_m = position_stddev_m + limits.max_range_m * yaw_stddev_rad;
     if (limits.sigmas * spread_m < 0.5 * limits.max_range_m) return std::string();
+    std::ostringstream why;  // built only for a reason (a stream per measurement cost 2 % of a replay)
     why << "position stddev " << position_stddev_m << " m, heading stddev " << yaw_stddev_rad << " rad: "
         << limits.sigmas << " times their spread at the search radius reach half of it";
     return why.str();
@@ -60,6 +60,7 @@ std::string associationProblem(const core::Measurement& m, const core::Vector& x
   }
   const double needed = 2.0 * limits.sigmas;
   if (!(min_d2 < needed * needed)) return std::string();
+  std::ostringstream why;
   why << "candidates " << std::sqrt(min_d2) << " predicted stddevs apart (position stddev " << position_stddev_m
       << " m): nearest-neighbour association is not safe below " << needed;
   return why.str();
