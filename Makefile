@@ -42,18 +42,25 @@ build: setup link-ws
 	$(CATKIN_MAKE)
 
 # Every test: linters, gtest + rostest (catkin run_tests), Python tests, the colcon build of the package, the
-# install check and the fuzzer. The colcon and fuzzer builds (CPU-bound, about a third of the CPU time) run at
-# nice 19 beside the rostests and Python tests, which mostly wait on the clock (simulators and bags at real
-# time); their log is $(RESULTS)/side-builds.log. The checks that use them run afterwards.
+# install check and the fuzzer. The rostests and the Python tests mostly wait on the clock (simulators and bags
+# at real time, each with a master of its own on a free port): they run side by side (TEST_PARALLEL=0: one after
+# the other), and the CPU-bound colcon and fuzzer builds run at nice 19 beside them. Logs of the background
+# parts: $(RESULTS)/side-builds.log, $(RESULTS)/pytest.log (printed when it ends). The colcon and fuzzer checks
+# run afterwards on the finished builds.
+TEST_PARALLEL ?= 1
+PYTEST := cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
+  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
 test: build lint
 	@rm -rf $(RESULTS) && mkdir -p $(RESULTS)
 	$(CATKIN_MAKE) tests
 	@echo "make test: colcon and fuzzer builds at nice 19 in the background ($(RESULTS)/side-builds.log)"; \
 	nice -n 19 $(MAKE) --no-print-directory side-builds > $(RESULTS)/side-builds.log 2>&1 & side=$$!; \
-	status=0; \
-	$(SOURCE_WS) && $(CATKIN_MAKE) run_tests -j1 || status=1; \
-	if [ $$status = 0 ]; then cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
-	  --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml || status=1; fi; \
+	status=0; $(SOURCE_WS) || exit 1; \
+	if [ "$(TEST_PARALLEL)" = 1 ]; then echo "make test: Python tests beside the rostests ($(RESULTS)/pytest.log)"; \
+	  ( $(PYTEST) ) > $(RESULTS)/pytest.log 2>&1 & py=$$!; fi; \
+	$(CATKIN_MAKE) run_tests -j1 || status=1; \
+	if [ "$(TEST_PARALLEL)" = 1 ]; then wait $$py || status=1; cat $(RESULTS)/pytest.log; \
+	elif [ $$status = 0 ]; then ( $(PYTEST) ) || status=1; fi; \
 	wait $$side || { echo "make test: the background builds failed:"; tail -n 40 $(RESULTS)/side-builds.log; \
 	  status=1; }; \
 	exit $$status
