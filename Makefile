@@ -12,7 +12,7 @@ SOURCE_WS := source $(WS)/devel/setup.bash
 CATKIN_MAKE := catkin_make -C $(WS) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
   -DDKFF_PYDEPS_DIR=$(BUILD)/pydeps -j$(JOBS)
 
-.PHONY: all setup link-ws build test side-builds colcon-build fuzz-build test-quick test-multihost test-soak test-core test-ros test-python lint colcon-check install-check benchmark demo evaluate fuzz clean
+.PHONY: all setup link-ws build test side-builds colcon-build fuzz-build fuzz-run test-quick test-multihost test-soak test-core test-ros test-python lint colcon-check install-check benchmark demo evaluate fuzz clean
 
 all: build
 
@@ -45,8 +45,8 @@ build: setup link-ws
 # install check and the fuzzer. The rostests and the Python tests mostly wait on the clock (simulators and bags
 # at real time, each with a master of its own on a free port): they run side by side (TEST_PARALLEL=0: one after
 # the other), and the CPU-bound colcon and fuzzer builds run at nice 19 beside them. Logs of the background
-# parts: $(RESULTS)/side-builds.log, $(RESULTS)/pytest.log (printed when it ends). The colcon and fuzzer checks
-# run afterwards on the finished builds.
+# parts: $(RESULTS)/side-builds.log, $(RESULTS)/pytest.log (printed when it ends). Then the colcon and install
+# checks, and the fuzzer at nice 19 beside them (it needs one core; they mostly wait for a demo at real time).
 TEST_PARALLEL ?= 1
 PYTEST := cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
   --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
@@ -64,9 +64,10 @@ test: build lint
 	wait $$side || { echo "make test: the background builds failed:"; tail -n 40 $(RESULTS)/side-builds.log; \
 	  status=1; }; \
 	exit $$status
-	$(MAKE) --no-print-directory colcon-check
-	$(MAKE) --no-print-directory install-check
-	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=60
+	@echo "make test: 60 s of fuzzing at nice 19 beside the colcon and install checks ($(RESULTS)/fuzz.log)"; \
+	nice -n 19 $(MAKE) --no-print-directory fuzz-run FUZZ_SECONDS=60 > $(RESULTS)/fuzz.log 2>&1 & fz=$$!; \
+	status=0; { $(MAKE) --no-print-directory colcon-check && $(MAKE) --no-print-directory install-check; } || status=1; \
+	wait $$fz || status=1; cat $(RESULTS)/fuzz.log; exit $$status
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
 
 # The builds that `make test` overlaps with its rostests (each is up to date afterwards, so colcon-check and
@@ -146,7 +147,11 @@ evaluate: build
 # a crashing input lands in .build/fuzz/artifacts (reproduce: .build/fuzz/fuzz_measurements <file>).
 FUZZ_SECONDS ?= 60
 FUZZ := $(BUILD)/fuzz
-fuzz: build fuzz-build
+fuzz: build
+	$(MAKE) --no-print-directory fuzz-build
+	$(MAKE) --no-print-directory fuzz-run
+
+fuzz-run:
 	@mkdir -p $(FUZZ)/corpus $(FUZZ)/artifacts
 	@python3 -c 'import random, sys; r = random.Random(1); [open("%s/seed%d" % (sys.argv[1], i), "wb").write(bytes([i]) + \
 	  bytes(r.randrange(256) for _ in range(3000))) for i in range(4)]' $(FUZZ)/corpus
