@@ -105,6 +105,9 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
   reinitialize_after: 8.0   # [s] a GPS input gated or excluded this long, its fixes agreeing with each other and
                             # no map feature fused meanwhile, re-initializes the filter from its track (ERROR in
                             # /diagnostics, `reinitializations` in ~local_filters); 0 = never. [default 8.0]
+  max_heading_stddev: 0.5   # [rad] beyond this yaw stddev (seconds without any input) the heading is lost: GPS and
+                            # map features wait (counted `waiting`) until the filter is re-initialized from the
+                            # GPS track driven since (heading_distance); 0 = never. [default 0.5]
 
 # GPS projection when the map does not give one (no map, or an HdMap without projection). Omit the block to
 # wait for the map's. The map's own projection and origin always win.

@@ -131,23 +131,29 @@ void LocalizerCore::checkReinitialization(double now_s) {
     map_supported = map_supported ||
                     (map_relative && now_s - slot.used_changed_s < params_.robustness.reinitialize_after_s);
   }
-  if (map_supported) return;
+  // A lost heading re-initializes from the track since the loss (heading_loss.cpp), never across the gap.
+  if (map_supported || heading_lost_since_s_) return;
   for (auto& slot : inputs_) {
     if (!slot.reinit) continue;
     const core::LocalFilterStats& f = dkff_->stats(slot.filter_id);
     std::string why;
     auto s = slot.reinit->check(now_s, f.used, f.rejected_gate, f.excluded, &why);
     if (!s) continue;
-    applyRoadSurface(*s);
-    ++reinitializations_, ++slot.stats.reinitializations;
-    last_reinitialization_s_ = now_s;
-    log(LogLevel::kError, "re-initializing from input '" + slot.params.name + "': " + why);
-    dkff_->reset();  // also the exclusion monitors: the new estimate starts with every input admitted
-    initialize(*s, "from the GPS track (re-initialization)");
-    for (auto& other : inputs_) {
-      if (other.reinit) other.reinit->reset();
-    }
+    reinitialize(slot, *s, why, now_s);
     return;
+  }
+}
+
+void LocalizerCore::reinitialize(InputSlot& slot, InitialState s, const std::string& why, double now_s) {
+  applyRoadSurface(s);
+  ++reinitializations_, ++slot.stats.reinitializations;
+  last_reinitialization_s_ = now_s;
+  log(LogLevel::kError, "re-initializing from input '" + slot.params.name + "': " + why);
+  dkff_->reset();  // also the exclusion monitors: the new estimate starts with every input admitted
+  initialize(s, "from the GPS track (re-initialization)");
+  heading_lost_since_s_.reset();
+  for (auto& other : inputs_) {
+    if (other.reinit) other.reinit->reset();
   }
 }
 

@@ -2,6 +2,7 @@
 #include "dkff_localization/ros/reinitializer.h"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace dkff_localization {
@@ -51,7 +52,7 @@ std::optional<InitialState> Reinitializer::check(double now_s, std::uint64_t use
   if (!inconsistent_since_s_) inconsistent_since_s_ = now_s;
   if (now_s - *inconsistent_since_s_ < after_s_) return std::nullopt;
   std::string problem;
-  auto s = fromTrack(&problem);
+  auto s = fromTrack(-std::numeric_limits<double>::infinity(), &problem);
   if (!s) return std::nullopt;
   if (why) {
     std::ostringstream t;
@@ -63,15 +64,17 @@ std::optional<InitialState> Reinitializer::check(double now_s, std::uint64_t use
   return s;
 }
 
-std::optional<InitialState> Reinitializer::fromTrack(std::string* problem) const {
-  if (fixes_.size() < 3) return std::nullopt;
+std::optional<InitialState> Reinitializer::fromTrack(double since_s, std::string* problem) const {
+  std::size_t oldest = 0;
+  while (oldest < fixes_.size() && fixes_[oldest].stamp_s < since_s) ++oldest;
+  if (fixes_.size() - oldest < 3) return std::nullopt;
   // The newest suffix of the track that is heading_distance long.
   const core::Vector3& last = fixes_.back().fix.antenna_map_m;
   std::size_t first = fixes_.size();
-  while (first > 0 && (fixes_[first - 1].fix.antenna_map_m - last).head<2>().norm() < params_.heading_distance_m) {
+  while (first > oldest && (fixes_[first - 1].fix.antenna_map_m - last).head<2>().norm() < params_.heading_distance_m) {
     --first;
   }
-  if (first == 0) return std::nullopt;
+  if (first == oldest) return std::nullopt;
   --first;
   if (fixes_.size() - first < 3) return std::nullopt;
 

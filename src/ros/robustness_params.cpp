@@ -14,6 +14,7 @@ RobustnessParams loadRobustnessParams(const ParamReader& r) {
       r.getPositive("max_distance_from_map_origin", p.max_distance_from_map_origin_m);
   p.max_pose_position_stddev_m = r.getPositive("max_pose_position_stddev", p.max_pose_position_stddev_m);
   p.reinitialize_after_s = r.getNonNegative("reinitialize_after", p.reinitialize_after_s);
+  p.max_heading_stddev_rad = r.getInRange("max_heading_stddev", p.max_heading_stddev_rad, 0.0, M_PI);
   return p;
 }
 

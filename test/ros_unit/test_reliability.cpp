@@ -217,6 +217,50 @@ TEST_F(ReliabilityTest, AfterATotalOutageLandmarksWaitUntilGpsMadeTheEstimatePre
   EXPECT_EQ(core_->filterStatus(ros::Time(80.0)).filters[3].waiting, core_->inputStats(3).waiting);
 }
 
+// The multi-host link cut: after 10 s without any input the yaw stddev is many radians. With GPS, odometry and
+// IMU only (no map feature to blame), the first fixes after the cut explained the position offset through the
+// prediction's position-yaw correlation and collapsed the yaw variance around the predicted (wrong) heading:
+// the estimate drove off with a tight covariance and GPS was gated. With the heading declared lost, GPS waits
+// for a track driven since the cut and re-initializes the filter from it.
+TEST_F(ReliabilityTest, AfterATotalOutageWithATurnTheLostHeadingIsReinitializedFromGps) {
+  for (const bool guard : {true, false}) {
+    SCOPED_TRACE(guard ? "max_heading_stddev 0.5 rad" : "max_heading_stddev 0 (never)");
+    tree_["inputs"].setSize(3);  // GPS, odometry, IMU
+    tree_["robustness"]["max_heading_stddev"] = guard ? 0.5 : 0.0;
+    log_.clear(), errors_.clear();
+    Vehicle truth = start(30.0, false);
+    // The silence: the vehicle slows from 10 to 6 m/s and turns by 1.5 rad (a corner), the prediction keeps
+    // going straight at 10 m/s.
+    truth.v = 6.0, truth.w = 0.15;
+    for (double t = 30.0; t < 40.0; t += 0.02) truth.step(0.02), core_->update(t);
+    core::Vector x;
+    core::Matrix P;
+    ASSERT_TRUE(core_->estimate(40.0, x, P));
+    EXPECT_GT(std::sqrt(P(core_->stateIndex().yaw, core_->stateIndex().yaw)), 1.0);  // the heading is unknown
+    truth.w = 0.0;
+    int confidently_wrong = 0;
+    double worst_m = 0.0;
+    drive(truth, 40.0, 70.0, true, false, [&](double t) {
+      double e = 0.0, sd = 0.0;
+      error(t, truth, e, sd);
+      if (e > 3.0 * sd + 0.5) ++confidently_wrong;
+      worst_m = std::max(worst_m, e);
+    });
+    double e = 0.0, sd = 0.0;
+    error(70.0, truth, e, sd);
+    if (!guard) {  // what the guard prevents: confidently wrong for most of the 30 s after the cut
+      EXPECT_GT(confidently_wrong, 200) << "worst " << worst_m << " m";
+      continue;
+    }
+    EXPECT_EQ(confidently_wrong, 0) << "worst " << worst_m << " m\n" << log_;
+    EXPECT_LT(e, 1.0);
+    EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
+    EXPECT_GT(core_->inputStats(0).waiting, 0u);  // the fixes before the track was long enough waited
+    EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
+    EXPECT_GT(core_->filterStats(0).used, 200u) << log_;  // GPS fused again after the re-initialization
+  }
+}
+
 // Bug 2: a pose stamped far in the future held every later measurement back as late; one from long ago
 // predicted over measurements that were gone.
 TEST_F(ReliabilityTest, PoseRequestsWithStampsFarFromTheClockAreRefused) {

@@ -157,6 +157,12 @@ class LocalizerCore {
   void holdUnassociable(InputSlot& slot, Conversion& c, double t_s, double now_s);
   /// Re-initializes from a GPS track when the estimate has stayed inconsistent with it (reinitializer.h).
   void checkReinitialization(double now_s);
+  /// True when c must not be fused because the heading is lost at t_s (robustness.max_heading_stddev) and
+  /// c's model depends on it; a GPS fix then re-initializes from the track since the loss once it can
+  /// (src/ros/heading_loss.cpp).
+  bool holdWhileHeadingLost(InputSlot& slot, const Conversion& c, double t_s, double now_s);
+  /// Resets the filter and starts it again at s, an ERROR naming the input and why (re-initialization).
+  void reinitialize(InputSlot& slot, InitialState s, const std::string& why, double now_s);
   /// Converts now or, when a transform is missing, keeps a copy and retries at the next update().
   template <class Msg, class Fn>
   void submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert);
@@ -189,6 +195,7 @@ class LocalizerCore {
   WarningThrottle throttle_;  ///< per input and kind of problem
   std::uint64_t reinitializations_ = 0;
   double last_reinitialization_s_ = -1.0;
+  std::optional<double> heading_lost_since_s_;  ///< stamp at which the yaw stddev passed max_heading_stddev
   InputWatermark watermark_;
   bool wait_for_inputs_ = false;
 };

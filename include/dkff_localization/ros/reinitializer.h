@@ -31,6 +31,12 @@ class Reinitializer {
   std::optional<InitialState> check(double now_s, std::uint64_t used, std::uint64_t rejected_gate, bool excluded,
                                     std::string* why);
 
+  /// The state from the newest track made of fixes stamped since_s or later (the heading was lost at since_s:
+  /// older fixes belong to the track before it), if it is heading_distance long and self-consistent.
+  std::optional<InitialState> trackSince(double since_s, std::string* problem) const {
+    return fromTrack(since_s, problem);
+  }
+
   /// Seconds the estimate has been inconsistent with GPS so far (0 when consistent).
   double inconsistentFor(double now_s) const { return inconsistent_since_s_ ? now_s - *inconsistent_since_s_ : 0.0; }
 
@@ -39,8 +45,9 @@ class Reinitializer {
     double stamp_s;
     GpsFixInMap fix;
   };
-  /// The state from the newest track at least heading_distance long, if its fixes agree with each other.
-  std::optional<InitialState> fromTrack(std::string* problem) const;
+  /// The state from the newest track at least heading_distance long (of fixes stamped since_s or later), if
+  /// its fixes agree with each other.
+  std::optional<InitialState> fromTrack(double since_s, std::string* problem) const;
 
   InitializationParams params_;
   core::StateIndex idx_;

@@ -23,6 +23,10 @@ struct RobustnessParams {
   /// [s] a GPS input that has been excluded or gated this long while its own fixes agree with each other
   /// re-initializes the filter from its track (docs/ROBUSTNESS.md); 0 = never.
   double reinitialize_after_s = 8.0;
+  /// [rad] beyond this yaw stddev (e.g. after seconds without any input) the heading is lost: a linearized
+  /// update would turn a position offset into a wrong heading with a tight covariance, so the inputs whose
+  /// model depends on the heading wait until the filter is re-initialized from a new GPS track; 0 = never.
+  double max_heading_stddev_rad = 0.5;
 };
 
 /// The `robustness` struct of the node's private namespace; throws ParameterError naming a bad key.

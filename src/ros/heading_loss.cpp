@@ -1,0 +1,65 @@
+// LocalizerCore: the wait while the heading is lost (docs/ROBUSTNESS.md, multi-host link cut). After seconds
+// without any input the prediction's yaw stddev grows without bound (18 rad after 10 s of the demo drive): the
+// covariance then says nothing a linearized update can use. The position's uncertainty is almost entirely
+// that of the heading, so the first GPS fix (through the predicted position-yaw correlation) or map feature
+// collapses the yaw variance around the predicted, wrong heading, and the estimate drives off confidently.
+// Body-frame inputs (odometry, IMU, steering) and direct heading or pose measurements do not
+// depend on the heading and are fused; the rest waits for a re-initialization from the GPS track driven since.
+#include <cmath>
+#include <sstream>
+
+#include "dkff_localization/ros/localizer_core.h"
+
+namespace dkff_localization {
+
+namespace {
+/// Inputs whose measurement model depends on the heading nonlinearly: GPS position (the lever arm and the
+/// position-yaw correlation of the prediction), GPS velocity (map-frame direction), the map features and
+/// the road height (the map's height at the position, which the prediction correlates with the heading).
+bool dependsOnHeading(InputType t) {
+  return t == InputType::kGps || t == InputType::kRoadHeight || t == InputType::kGpsVelocity || t == InputType::kPoints3d ||
+         t == InputType::kCameraPoints || t == InputType::kCameraLines;
+}
+}  // namespace
+
+bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, double t_s, double now_s) {
+  const double max_yaw_stddev_rad = params_.robustness.max_heading_stddev_rad;
+  if (max_yaw_stddev_rad <= 0.0) return false;
+  core::Vector x;
+  core::Matrix P;
+  dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
+  const double yaw_stddev_rad = std::sqrt(std::max(P(stateIndex().yaw, stateIndex().yaw), 0.0));
+  if (!(yaw_stddev_rad > max_yaw_stddev_rad)) {
+    heading_lost_since_s_.reset();  // a pose request or a heading measurement brought it back
+    return false;
+  }
+  if (!heading_lost_since_s_) {
+    heading_lost_since_s_ = t_s;
+    std::ostringstream s;
+    s << "heading lost: yaw stddev " << yaw_stddev_rad << " rad at t = " << t_s << " s, "
+      << t_s - dkff_->time() << " s after the last fused measurement; GPS and map features wait for a "
+      << "re-initialization from the GPS track";
+    log(LogLevel::kError, s.str());
+  }
+  if (!dependsOnHeading(slot.params.type)) return false;
+  if (slot.reinit) {
+    std::string problem;
+    if (auto s = slot.reinit->trackSince(*heading_lost_since_s_, &problem)) {
+      std::ostringstream why;
+      why << "the heading was lost (yaw stddev above " << max_yaw_stddev_rad << " rad since t = "
+          << *heading_lost_since_s_ << " s)";
+      reinitialize(slot, *s, why.str(), now_s);
+      return true;  // this fix ended the track: it is not fused a second time
+    }
+  }
+  slot.stats.waiting += c.measurements.size();
+  std::ostringstream why;
+  why << "waiting for the heading: yaw stddev " << yaw_stddev_rad << " rad > robustness.max_heading_stddev ("
+      << (slot.reinit ? "re-initialization from this input's track" : "GPS re-initialization or a pose request")
+      << ")";
+  slot.stats.last_problem = why.str();
+  warn(slot, WarnKind::kWaiting, slot.stats.last_problem, now_s);
+  return true;
+}
+
+}  // namespace dkff_localization
