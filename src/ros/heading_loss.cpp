@@ -3,8 +3,8 @@
 // covariance then says nothing a linearized update can use. The position's uncertainty is almost entirely
 // that of the heading, so the first GPS fix (through the predicted position-yaw correlation) or map feature
 // collapses the yaw variance around the predicted, wrong heading, and the estimate drives off confidently.
-// Body-frame inputs (odometry, IMU, steering) and direct heading or pose measurements do not
-// depend on the heading and are fused; the rest waits for a re-initialization from the GPS track driven since.
+// Only direct heading or pose measurements are fused then; the rest waits (its yaw rates still feed the
+// track) for a re-initialization from the GPS track driven since, and the output is the prediction meanwhile.
 #include <cmath>
 #include <sstream>
 
@@ -13,13 +13,11 @@
 namespace dkff_localization {
 
 namespace {
-/// Inputs whose measurement model depends on the heading nonlinearly: GPS position (the lever arm and the
-/// position-yaw correlation of the prediction), GPS velocity (map-frame direction), the map features and
-/// the road height (the map's height at the position, which the prediction correlates with the heading).
-bool dependsOnHeading(InputType t) {
-  return t == InputType::kGps || t == InputType::kRoadHeight || t == InputType::kGpsVelocity || t == InputType::kPoints3d ||
-         t == InputType::kCameraPoints || t == InputType::kCameraLines;
-}
+/// Every model but a direct heading or pose measurement depends on the heading: GPS position through the
+/// prediction's position-yaw correlation, the map features and the road height through the position, and
+/// odometry, steering and the IMU through the map-frame velocity of the state (paper eq 5), whose direction
+/// is the stale one from before the outage (body-frame speeds then pin the yaw to it).
+bool dependsOnHeading(InputType t) { return t != InputType::kPose && t != InputType::kGnssHeading; }
 }  // namespace
 
 bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, double t_s, double now_s) {
@@ -37,7 +35,7 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, d
     heading_lost_since_s_ = t_s;
     std::ostringstream s;
     s << "heading lost: yaw stddev " << yaw_stddev_rad << " rad at t = " << t_s << " s, "
-      << t_s - dkff_->time() << " s after the last fused measurement; GPS and map features wait for a "
+      << t_s - dkff_->time() << " s after the last fused measurement; inputs wait for a "
       << "re-initialization from the GPS track";
     log(LogLevel::kError, s.str());
   }

@@ -174,9 +174,9 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     if (auto w = yawRateOf(slot.params, c.measurements.front())) initializer_.addYawRate(t_s, *w);
     return;
   }
-  if (holdWhileHeadingLost(slot, c, t_s, now_s)) return;
   holdUnassociable(slot, c, t_s, now_s);
   if (wait_for_inputs_) watermark_.received(input, t_s, steadySeconds());
+  if (holdWhileHeadingLost(slot, c, t_s, now_s)) return;
   for (auto& m : c.measurements) {
     wrapForAugmentedState(slot, m);
     if (!dkff_->addMeasurement(slot.filter_id, t_s, std::move(m))) {
