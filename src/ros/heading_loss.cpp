@@ -23,6 +23,11 @@ bool dependsOnHeading(InputType t) { return t != InputType::kPose && t != InputT
 bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, double t_s, double now_s) {
   const double max_yaw_stddev_rad = params_.robustness.max_heading_stddev_rad;
   if (max_yaw_stddev_rad <= 0.0) return false;
+  // The prediction from the filter time is the real uncertainty only when nothing received is still queued
+  // between it and t_s (a loaded node fuses in batches, seconds behind): only a silence loses the heading.
+  const bool silence = newest_measurement_s_ <= dkff_->time() + 1e-6;
+  newest_measurement_s_ = std::max(newest_measurement_s_, t_s);
+  if (!silence && !heading_lost_since_s_) return false;
   core::Vector x;
   core::Matrix P;
   dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
