@@ -34,7 +34,7 @@ time_offsets_file: ""       # where ~save_time_offsets and shutdown (and dkff_re
 master_watchdog: true       # standalone node: exit with code 2 when the ROS master is unreachable for
                             # master_watchdog_timeout or restarted (a new run_id), so that `respawn` starts it
                             # again on the new master (roscpp does not re-register). [default true]
-master_watchdog_timeout: 3.0  # [s] in (0, 60]: how long the master may be unreachable. [default 3.0]
+master_watchdog_timeout: 3.0  # [s] in [0.001, 60]: how long the master may be unreachable. [default 3.0]
 centralized: false          # true: every input in ONE local filter, which makes the DKFF exactly a centralized EKF
                             # (the first input's gate/fault options apply to all); for comparisons. [default false]
 
@@ -105,9 +105,10 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
   reinitialize_after: 8.0   # [s] a GPS input gated or excluded this long, its fixes agreeing with each other and
                             # no map feature fused meanwhile, re-initializes the filter from its track (ERROR in
                             # /diagnostics, `reinitializations` in ~local_filters); 0 = never. [default 8.0]
-  max_heading_stddev: 0.5   # [rad] beyond this yaw stddev (seconds without any input) the heading is lost: GPS and
-                            # map features wait (counted `waiting`) until the filter is re-initialized from the
-                            # GPS track driven since (heading_distance); 0 = never. [default 0.5]
+  max_heading_stddev: 0.5   # [rad] beyond this yaw stddev after a silence of every input the heading is lost:
+                            # every input but a pose or heading waits (counted `waiting`) until the filter is
+                            # re-initialized from the GPS track driven since (heading_distance); 0 = never.
+                            # [default 0.5]
 
 # GPS projection when the map does not give one (no map, or an HdMap without projection). Omit the block to
 # wait for the map's. The map's own projection and origin always win.
@@ -142,7 +143,7 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
 #             (variances used where the twist covariance is zero = unknown),
 #             estimate_scale [false: estimate the speed scale error s online, v_measured = (1 + s) v; applies to
 #             speed and lateral velocity; ~local_filters speed_scale], scale_stddev [0.02: prior stddev of s],
-#             scale_bound [0.1: |s - prior| clamp, in (0, 0.45]], scale_process_noise [1/s, 1e-8: random walk]
+#             scale_bound [0.1: |s - prior| clamp, in [1e-6, 0.45]], scale_process_noise [1/s, 1e-8: random walk]
 #   twist:    geometry_msgs/TwistWithCovarianceStamped of header.frame_id (TF to base_link): use_* and *_variance
 #             as odometry (no estimate_scale)
 #   imu:      use_yaw_rate [true], use_pitch_rate [true in 3d], use_longitudinal_accel [false], gravity [m/s^2,
