@@ -186,6 +186,11 @@ const ParamTable<RobustnessParams>& robustnessParams() {
       field<S>(P("reinitialize_after", "s", "GPS inconsistent this long with a self-consistent track and no map "
                                             "feature fused: re-initialize from GPS; 0 = never").nonNegative(),
                [](auto& p) -> auto& { return p.reinitialize_after_s; }),
+      field<S>(P("max_heading_stddev", "rad", "beyond this yaw stddev after a silence of every input the heading is "
+                                              "lost: every input but a pose or heading waits (`waiting`) until a "
+                                              "re-initialization from the GPS track driven since "
+                                              "(docs/ROBUSTNESS.md); 0 = never").in(0.0, 3.14159),
+               [](auto& p) -> auto& { return p.max_heading_stddev_rad; }),
   };
   return t;
 }
