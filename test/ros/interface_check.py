@@ -355,8 +355,10 @@ class Interface(unittest.TestCase):
             self.gps.publish(bad_fix)
             self.odom.publish(self._odom_msg(float("inf")))
             rate.sleep()
-        time.sleep(0.3)
+        # ~local_filters is published at local_filters_frequency (2 Hz by default): wait for a status that
+        # counts the bad messages rather than reading the one that was current when the last was sent.
         for n, count in before.items():
+            wait_for(lambda: self._filter(n).rejected_invalid - count >= 15, 5.0)
             self.assertGreaterEqual(self._filter(n).rejected_invalid - count, 15, n)
         est = self._estimate_after(rospy.Time.now())
         values = [est.pose.pose.position.x, est.pose.pose.position.y] + list(est.pose.covariance)
