@@ -35,7 +35,7 @@ if(DKFF_MSG_INCLUDE_DIR)
   list(FILTER DKFF_ROS_SOURCES EXCLUDE REGEX "/(node|localization_nodelet|localizer|diagnostics|master_watchdog)\\.cpp$")
   find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d)  # camera_rectification.cpp: undistortPoints
   find_library(GEOGRAPHICLIB NAMES GeographicLib Geographic REQUIRED)
-  foreach(lib tf2 rostime roscpp roscpp_serialization xmlrpcpp cpp_common image_geometry console_bridge)
+  foreach(lib tf2 rostime roscpp roscpp_serialization rosconsole xmlrpcpp cpp_common image_geometry console_bridge)
     find_library(DKFF_LIB_${lib} NAMES ${lib} REQUIRED)
     list(APPEND DKFF_ROS_LIBS ${DKFF_LIB_${lib}})
   endforeach()
