@@ -17,7 +17,14 @@ namespace {
 /// prediction's position-yaw correlation, the map features and the road height through the position, and
 /// odometry, steering and the IMU through the map-frame velocity of the state (paper eq 5), whose direction
 /// is the stale one from before the outage (body-frame speeds then pin the yaw to it).
-bool dependsOnHeading(InputType t) { return t != InputType::kPose && t != InputType::kGnssHeading; }
+/// An IMU that fuses its orientation's yaw measures the heading directly, like a dual-antenna GNSS heading.
+/// [s] the shortest silence after which a yaw stddev over the limit counts as a lost heading.
+constexpr double kMinSilenceForHeadingLoss_s = 0.5;
+
+bool dependsOnHeading(const InputParams& p) {
+  if (p.type == InputType::kImu && p.use_orientation_yaw) return false;
+  return p.type != InputType::kPose && p.type != InputType::kGnssHeading;
+}
 }  // namespace
 
 bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, double t_s, double now_s) {
@@ -36,6 +43,9 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, d
     heading_lost_since_s_.reset();  // a pose request or a heading measurement brought it back
     return false;
   }
+  // A yaw stddev that was already this large without a silence is the configured prior (initialization or
+  // set_pose), not a loss: from a fused heading it takes seconds of prediction to pass the limit.
+  if (!heading_lost_since_s_ && t_s - dkff_->time() < kMinSilenceForHeadingLoss_s) return false;
   if (!heading_lost_since_s_) {
     heading_lost_since_s_ = t_s;
     std::ostringstream s;
@@ -44,7 +54,7 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, d
       << "re-initialization from the GPS track";
     log(LogLevel::kError, s.str());
   }
-  if (!dependsOnHeading(slot.params.type)) return false;
+  if (!dependsOnHeading(slot.params)) return false;
   if (slot.reinit) {
     std::string problem;
     if (auto s = slot.reinit->trackSince(*heading_lost_since_s_, &problem)) {
