@@ -14,5 +14,5 @@ target_link_libraries(dkff_replay ${PROJECT_NAME}_ros ${catkin_LIBRARIES} yaml-c
 add_dependencies(dkff_replay ${PROJECT_NAME}_generate_messages_cpp)
 install(TARGETS dkff_replay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 catkin_install_python(PROGRAMS scripts/evaluate_latency scripts/evaluate_real_roads scripts/reproduce_paper
-  scripts/simulate_bag
+  scripts/simulate_bag scripts/link_cut_replay
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
