@@ -35,6 +35,10 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, d
   const bool silence = newest_measurement_s_ <= dkff_->time() + 1e-6;
   newest_measurement_s_ = std::max(newest_measurement_s_, t_s);
   if (!silence && !heading_lost_since_s_) return false;
+  // A yaw stddev over the limit without a silence is the configured prior (initialization or set_pose), not a
+  // loss: from a fused heading it takes seconds of prediction to pass the limit. Checked before the prediction,
+  // which would otherwise run for nearly every message of a node that keeps up.
+  if (!heading_lost_since_s_ && t_s - dkff_->time() < kMinSilenceForHeadingLoss_s) return false;
   core::Vector x;
   core::Matrix P;
   dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
@@ -43,9 +47,6 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, d
     heading_lost_since_s_.reset();  // a pose request or a heading measurement brought it back
     return false;
   }
-  // A yaw stddev that was already this large without a silence is the configured prior (initialization or
-  // set_pose), not a loss: from a fused heading it takes seconds of prediction to pass the limit.
-  if (!heading_lost_since_s_ && t_s - dkff_->time() < kMinSilenceForHeadingLoss_s) return false;
   if (!heading_lost_since_s_) {
     heading_lost_since_s_ = t_s;
     std::ostringstream s;
