@@ -215,6 +215,8 @@ def convert(doc):
         warn("transform_timeout > out_of_order_window: out_of_order_window raised to %g s" % out["transform_timeout"])
     if "frequency" in out and not 0.1 <= float(out["frequency"]) <= 1000.0:
         warn("frequency %s outside [0.1, 1000] Hz; left out (default 30)" % out.pop("frequency"))
+    if "frequency" in out and float(out["frequency"]) < 2.0:
+        out["local_filters_frequency"] = float(out["frequency"])  # the default 2 Hz may not exceed frequency
     out["initialization"] = _initialization(params, warn)
 
     kinds = {"odom": "odometry", "imu": "imu", "pose": "pose", "twist": "twist"}

@@ -98,6 +98,10 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   if (p.base_frame == p.map_frame || p.odom_frame == p.map_frame || p.odom_frame == p.base_frame) {
     r.fail("odom_frame", "map_frame, odom_frame and base_frame must be different");
   }
+  // ~local_filters goes out with an output tick, so a higher rate could not be kept.
+  if (p.local_filters_frequency_hz > p.frequency_hz) {
+    r.fail("local_filters_frequency", "must not exceed frequency (the status goes out with an output tick)");
+  }
   if (p.transform_timeout_s > p.dkff.out_of_order_window_s) {
     r.fail("transform_timeout", "must not exceed out_of_order_window (a delayed message would be too old)");
   }

@@ -110,6 +110,12 @@ def test_unknown_keys_unmappable_inputs_and_odom_world_frame(tmp_path):
         assert expected in joined, (expected, warnings)
 
 
+def test_an_output_rate_below_2_hz_brings_the_status_rate_down_with_it(tmp_path):
+    # ~local_filters goes out with an output tick: the node refuses local_filters_frequency > frequency.
+    out, _ = run(tmp_path, {"frequency": 1.0, "odom0": "wheel", "odom0_config": config("vx")})
+    assert out["frequency"] == 1.0 and out["local_filters_frequency"] == 1.0
+
+
 def test_help_and_bad_file(tmp_path):
     p = subprocess.run([sys.executable, SCRIPT, "--help"], capture_output=True, text=True, timeout=60,
                        env=dict(os.environ, PYTHONPATH=os.path.join(REPO, "src")), stdin=subprocess.DEVNULL)

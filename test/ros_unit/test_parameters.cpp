@@ -111,6 +111,8 @@ TEST(Parameters, BadValuesFailNamingTheKey) {
       {"unknown profile", [](XmlRpcValue& t) { t["vehicle_profile"] = "tank"; }, "~vehicle_profile"},
       {"same frames", [](XmlRpcValue& t) { t["odom_frame"] = "map"; }, "~odom_frame"},
       {"negative window", [](XmlRpcValue& t) { t["out_of_order_window"] = -0.1; }, "~out_of_order_window"},
+      {"status faster than output", [](XmlRpcValue& t) { t["local_filters_frequency"] = 60.0; },
+       "~local_filters_frequency"},
       {"tf timeout > window", [](XmlRpcValue& t) { t["transform_timeout"] = 2.0; }, "~transform_timeout"},
       {"zero wheelbase", [](XmlRpcValue& t) { t["motion"]["wheelbase"] = 0.0; }, "~motion.wheelbase"},
       {"negative psd", [](XmlRpcValue& t) { t["motion"]["accel_psd"] = -1.0; }, "~motion.accel_psd"},
