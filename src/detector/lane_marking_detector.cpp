@@ -16,6 +16,10 @@ namespace detector {
 
 namespace {
 
+// A run is cut by a cap when it is narrower than the width fitted along its chain by more than this (run widths
+// are whole pixels and the threshold makes the edges jitter by about a pixel).
+constexpr double kCapTolerancePx = 2.0, kCapToleranceFraction = 0.1;
+
 void require(bool ok, const std::string& field, const std::string& problem) {
   if (!ok) throw std::invalid_argument(field + ": " + problem);
 }
@@ -32,6 +36,7 @@ struct Chain {
 /// A straight piece: rectified points with their input-image counterparts, and its fit.
 struct Piece {
   std::vector<cv::Point2d> rect, raw;
+  std::vector<cv::Point2d> tips;  ///< rectified outermost centres of end-cap runs left out of the fit (trimCaps)
   LineFit fit;
   double width_px = 0.0;  ///< mean paint run length (the stripe's width along the run axis)
   bool alive = true;
@@ -133,6 +138,47 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
   }
 }
 
+/// Runs at the ends of a chain that an end cap (or an occluder's edge) cuts short: fewer than [front, back) are
+/// whole cross-sections of the marking. A stripe's edges are straight, so on a straight stretch its run width is
+/// affine in the row (1/depth is); fitted over the middle half of the chain, runs at either end narrower than the
+/// fit by more than kCapTolerance are cut by a cap not parallel to the run axis, and their centres slide towards
+/// the cap's corner (up to half the width off the centre line, the "spur" of an obliquely cut dash).
+void trimCaps(const std::vector<cv::Point2d>& raw, const std::vector<float>& widths, bool transposed, int& front,
+              int& back) {
+  const int n = static_cast<int>(raw.size());
+  front = 0;
+  back = n;
+  if (n < 8) return;
+  double s1 = 0, sr = 0, sw = 0, srr = 0, srw = 0;
+  for (int i = n / 4; i < n - n / 4; ++i) {
+    const double r = transposed ? raw[i].x : raw[i].y, w = widths[i];
+    s1 += 1;
+    sr += r;
+    sw += w;
+    srr += r * r;
+    srw += r * w;
+  }
+  const double det = s1 * srr - sr * sr;
+  const double slope = det > 1e-9 ? (s1 * srw - sr * sw) / det : 0.0, offset = (sw - slope * sr) / s1;
+  auto cut = [&](int i) {
+    const double expected = offset + slope * (transposed ? raw[i].x : raw[i].y);
+    return widths[i] < expected - std::max(kCapTolerancePx, kCapToleranceFraction * expected);
+  };
+  while (front < n / 4 && cut(front)) ++front;
+  while (back > n - n / 4 && cut(back - 1)) --back;
+}
+
+/// The piece's ends moved out to its caps: a cap runs from the last whole run's corner to the tip (the outermost
+/// cut run's centre lies near it), and the centre line ends half way between them along the line.
+void extendToTips(Piece& piece) {
+  LineFit& f = piece.fit;
+  for (const auto& tip : piece.tips) {
+    const double t = (tip - f.centroid).dot(f.direction);
+    if (t > f.t_max) f.t_max = 0.5 * (f.t_max + t);
+    if (t < f.t_min) f.t_min = 0.5 * (f.t_min + t);
+  }
+}
+
 /// Whether pieces a and b lie on one line with a small gap between them.
 bool collinear(const Piece& a, const Piece& b, const DetectorParams& p) {
   if (std::abs(a.fit.direction.dot(b.fit.direction)) < std::cos(p.merge_angle_rad)) return false;
@@ -166,6 +212,8 @@ void mergePieces(std::vector<Piece>& pieces, const DetectorParams& p) {
         pieces[i].rect = std::move(rect);
         pieces[i].raw = std::move(raw);
         pieces[i].fit = f;
+        pieces[i].tips.insert(pieces[i].tips.end(), pieces[j].tips.begin(), pieces[j].tips.end());
+        extendToTips(pieces[i]);
         pieces[j].alive = false;
         merged = true;
       }
@@ -289,14 +337,23 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
         cv::Mat P(camera.P), K(camera.K), R(camera.R);
         cv::undistortPoints(raw, rect, K, camera.D, R, P);
       }
+      int front, back;
+      trimCaps(raw, widths[c], pass == 1, front, back);
       std::vector<std::pair<int, int>> spans;
-      splitStraight(rect, 0, static_cast<int>(rect.size()), p.split_tolerance_px, p.min_points, spans);
+      splitStraight(rect, front, back, p.split_tolerance_px, p.min_points, spans);
       for (const auto& [b, e] : spans) {
         Piece piece;
         piece.fit = fitLine(rect, b, e);
         if (piece.fit.n == 0) continue;
-        // Each pass keeps its own orientations, so that a diagonal marking is reported once.
-        const bool steep = std::abs(piece.fit.direction.y) >= std::abs(piece.fit.direction.x);
+        if (b == front && front > 0) piece.tips.push_back(rect.front());
+        if (e == back && back < static_cast<int>(rect.size())) piece.tips.push_back(rect.back());
+        extendToTips(piece);
+        // Each pass keeps its own orientations, so that a diagonal marking is reported once: the one whose
+        // element is longer against the run it cuts through a stripe at this angle (w / |dir.y| along the rows,
+        // w / |dir.x| along the columns). Near its element's length a run's opening rises into the paint and the
+        // run breaks into halves whose centres are off the centre line.
+        const bool steep = std::abs(piece.fit.direction.y) * p.max_marking_width_px >=
+                           std::abs(piece.fit.direction.x) * p.max_marking_height_px;
         if (steep != (pass == 0)) continue;
         piece.rect.assign(rect.begin() + b, rect.begin() + e);
         piece.raw.assign(raw.begin() + b, raw.begin() + e);
