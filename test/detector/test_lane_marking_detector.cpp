@@ -106,6 +106,38 @@ TEST(LaneMarkingDetector, FindsAPaintedLineWithinAPixelAndHalfADegree) {
   }
 }
 
+// A dash whose caps are horizontal (across the lane) while its centre line is oblique, as near dashes beside the
+// vehicle look: the runs through each cap are cut short and their centres slide to the cap's corner. They must
+// neither bend the fit nor come out as a second, shorter line ("spur"); the ends are the caps' midpoints.
+TEST(LaneMarkingDetector, ObliquelyCutDashIsOneLineEndingAtItsCaps) {
+  const CameraGeometry cam = pinhole();
+  LaneMarkingDetector det;
+  const cv::Point2d a(200.0, 440.0), b(330.0, 335.0);  // -39 deg: the column pass's side of the diagonal
+  for (double width : {12.0, 20.0}) {
+    for (int seed = 1; seed <= 3; ++seed) {
+      cv::Mat img = asphalt(seed);
+      const double half_cap = 0.5 * width * cv::norm(b - a) / std::abs(b.y - a.y);  // horizontal half extent
+      std::vector<cv::Point> quad;
+      for (const cv::Point2d& q : {a - cv::Point2d(half_cap, 0), a + cv::Point2d(half_cap, 0),
+                                   b + cv::Point2d(half_cap, 0), b - cv::Point2d(half_cap, 0)}) {
+        quad.emplace_back(cvRound(q.x * 16), cvRound(q.y * 16));
+      }
+      cv::fillConvexPoly(img, quad, cv::Scalar(200), cv::LINE_AA, 4);
+      cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+      const auto lines = det.detect(img, cam);
+      ASSERT_EQ(lines.size(), 1u) << "width " << width << " seed " << seed << ": a spur at a cap, or a miss";
+      double drho = 0, dgamma = 0;
+      const DetectedLine* l = closest(lines, a, b, cam, drho, dgamma);
+      EXPECT_LT(std::abs(drho), 1.0) << "width " << width << " seed " << seed;
+      EXPECT_LT(std::abs(dgamma), 0.5 * M_PI / 180.0) << "width " << width << " seed " << seed;
+      const cv::Point2d e0(l->endpoints_px[0], l->endpoints_px[1]), e1(l->endpoints_px[2], l->endpoints_px[3]);
+      const double end_error = std::max(std::min(cv::norm(e0 - a), cv::norm(e1 - a)),
+                                        std::min(cv::norm(e0 - b), cv::norm(e1 - b)));
+      EXPECT_LT(end_error, 4.0) << "width " << width << " seed " << seed;
+    }
+  }
+}
+
 TEST(LaneMarkingDetector, EmptyRoadGivesNothing) {
   LaneMarkingDetector det;
   for (int seed = 1; seed <= 5; ++seed) {
