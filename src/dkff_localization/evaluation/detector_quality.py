@@ -5,7 +5,7 @@ Frames are rendered along a simulated drive (sim.render), the C++ detector runs 
 rendered ground truth:
   recall     - of the painted pieces within `range_m` depth, at least half unoccluded, `min_length_px` long
                and `min_width_px` wide (at one end) in the image, the fraction whose unoccluded part detections
-               cover over at least half its length (within 3 px and 3 deg);
+               cover over at least half its length (within 3 px and 3 deg where detection and piece overlap);
   false rate - of the detections, the fraction of which less than 70 % lies on any painted piece;
   errors     - lateral (perpendicular) distance of detection endpoints to the true centre line, and the distance
                of each detection endpoint to the nearest true piece end (dashes, stop lines, occlusion edges).
@@ -97,10 +97,15 @@ def score_frame(truth, detections, width, height, range_m=30.0, min_length_px=25
         for q0, q1 in detections:
             if _angle(q1 - q0, b - a) > ANGLE_TOL_RAD:
                 continue
-            if max(abs(float((q0 - a) @ n)), abs(float((q1 - a) @ n))) > TOL_PX:
+            # Within 3 px where the detection overlaps the piece: a detection that runs on along a gently curved
+            # polyline drifts off this piece's line beyond its end, which says nothing about this piece.
+            (s0, l0), (s1, l1) = sorted(((float((q - a) @ d), float((q - a) @ n)) for q in (q0, q1)))
+            lo, hi = max(s0, 0.0), min(s1, L)
+            if hi < lo or s1 - s0 < 1e-9:
                 continue
-            s0, s1 = sorted((float((q0 - a) @ d), float((q1 - a) @ d)))
-            covered |= (grid >= s0 - 1.0) & (grid <= s1 + 1.0)
+            if max(abs(l0 + (l1 - l0) * (x - s0) / (s1 - s0)) for x in (lo, hi)) > TOL_PX:
+                continue
+            covered |= (grid >= lo - 1.0) & (grid <= hi + 1.0)
         recalled += (covered & seen).sum() >= 0.5 * max(seen.sum(), 1)
     return len(counted), recalled, len(detections), false, lateral, endpoint
 
