@@ -42,9 +42,31 @@ struct Piece {
   bool alive = true;
 };
 
+/// Paint is brighter than the asphalt on both sides of it, at about its own width: the darkest level of each side
+/// (from kSideGapPx beyond the run's edge, past the blur, over the run's width) is a background, and the run's
+/// peak must stand out against the brighter of the two. The opening's background is the darkest level within the
+/// whole element instead, so asphalt lit between a shadow and a thin dark line near it (a crack, a distant
+/// shadow's rim, a vehicle's contact shadow) passed it: beyond the thin line is the same lit asphalt. The darkest
+/// level, not a median: a side may hold another marking (a double line, a crossing stop line).
+constexpr int kSideGapPx = 2;
+
+bool brighterThanBothSides(const uint8_t* g, int cols, int start, int end, const DetectorParams& p) {
+  const int side = std::max(end - start, 3);
+  int peak = 0, left = 255, right = 255;
+  for (int c = start; c < end; ++c) peak = std::max(peak, static_cast<int>(g[c]));
+  for (int c = std::max(0, start - kSideGapPx - side); c < start - kSideGapPx; ++c) {
+    left = std::min(left, static_cast<int>(g[c]));
+  }
+  for (int c = end + kSideGapPx; c < std::min(cols, end + kSideGapPx + side); ++c) {
+    right = std::min(right, static_cast<int>(g[c]));
+  }
+  const int background = std::max(left == 255 ? 0 : left, right == 255 ? 0 : right);
+  return peak - background > std::max(p.min_contrast, p.min_relative_contrast * background);
+}
+
 /// Paint runs of each row of `tophat` where `mask` is set, linked into chains. `transposed`: the row index is
 /// the image column (the vertical pass), the run axis the image row. `offset` adds the ROI's first image row.
-void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, int offset,
+void extractChains(const cv::Mat& image, const cv::Mat& tophat, const cv::Mat& mask, bool transposed, int offset,
                    const DetectorParams& p, std::vector<std::vector<cv::Point2d>>& out,
                    std::vector<std::vector<float>>& out_widths) {
   std::vector<Chain> chains;
@@ -59,6 +81,7 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
   for (int r = 0; r < mask.rows; ++r) {
     const uint8_t* m = mask.ptr<uint8_t>(r);
     const uint8_t* t = tophat.ptr<uint8_t>(r);
+    const uint8_t* g = image.ptr<uint8_t>(r);
     runs.clear();
     for (int c = 0; c < mask.cols;) {
       if (!m[c]) {
@@ -75,7 +98,9 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
       const int len = c - start;
       // A run cut by the image (ROI) border has a biased centre: the marking's end cap, not its middle.
       const bool cut = start == 0 || c == mask.cols;
-      if (len >= p.min_run_px && len <= max_run && w > 0.0 && !cut) runs.push_back({start, c, wc / w});
+      if (len >= p.min_run_px && len <= max_run && w > 0.0 && !cut && brighterThanBothSides(g, mask.cols, start, c, p)) {
+        runs.push_back({start, c, wc / w});
+      }
     }
     // A chain continues with a run only when they overlap one to one; splits and joins start new chains.
     std::vector<int> chain_overlaps(active.size(), 0);
@@ -316,12 +341,13 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
     cv::max(threshold, cv::Scalar(p.min_contrast), threshold);
     cv::compare(tophat, threshold, mask, cv::CMP_GT);
     if (pass == 0) {
-      extractChains(tophat, mask, false, top, p, chains_rows, widths_rows);
+      extractChains(roi, tophat, mask, false, top, p, chains_rows, widths_rows);
     } else {
-      cv::Mat tophat_t, mask_t;
+      cv::Mat roi_t, tophat_t, mask_t;
+      cv::transpose(roi, roi_t);
       cv::transpose(tophat, tophat_t);
       cv::transpose(mask, mask_t);
-      extractChains(tophat_t, mask_t, true, top, p, chains_cols, widths_cols);
+      extractChains(roi_t, tophat_t, mask_t, true, top, p, chains_cols, widths_cols);
     }
   }
 

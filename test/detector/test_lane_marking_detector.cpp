@@ -138,6 +138,30 @@ TEST(LaneMarkingDetector, ObliquelyCutDashIsOneLineEndingAtItsCaps) {
   }
 }
 
+// Asphalt lit between a thin dark line (2 px: a crack, a distant shadow's rim) and a shadow: brighter than the
+// darkest level within the vertical element on both sides, as a stop line is, but beyond the thin line lies the
+// same lit asphalt: no marking. A stop line in the same light is still found.
+TEST(LaneMarkingDetector, LitAsphaltBesideAThinDarkLineIsNoMarking) {
+  const CameraGeometry cam = pinhole();
+  LaneMarkingDetector det;
+  for (int seed = 1; seed <= 3; ++seed) {
+    cv::Mat img = asphalt(seed);
+    cv::Mat shade(img.size(), CV_32F, cv::Scalar(1.0f));
+    shade.rowRange(301, 303).setTo(0.45f);   // the thin dark line
+    shade.rowRange(311, 480).setTo(0.45f);   // the shadow, 8 rows of lit asphalt below the line
+    cv::Mat f;
+    img.convertTo(f, CV_32F);
+    cv::Mat(f.mul(shade)).convertTo(img, CV_8U);
+    EXPECT_TRUE(det.detect(img, cam).empty()) << "seed " << seed;
+    paint(img, {150.0, 270.0}, {500.0, 266.0}, 6.0, 170);
+    double drho = 0, dgamma = 0;
+    const auto lines = det.detect(img, cam);
+    EXPECT_EQ(lines.size(), 1u) << "seed " << seed;
+    ASSERT_NE(closest(lines, {150.0, 270.0}, {500.0, 266.0}, cam, drho, dgamma), nullptr);
+    EXPECT_LT(std::abs(drho), 1.0) << "seed " << seed;
+  }
+}
+
 TEST(LaneMarkingDetector, EmptyRoadGivesNothing) {
   LaneMarkingDetector det;
   for (int seed = 1; seed <= 5; ++seed) {
