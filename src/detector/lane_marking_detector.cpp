@@ -98,7 +98,8 @@ void extractChains(const cv::Mat& image, const cv::Mat& tophat, const cv::Mat& m
       const int len = c - start;
       // A run cut by the image (ROI) border has a biased centre: the marking's end cap, not its middle.
       const bool cut = start == 0 || c == mask.cols;
-      if (len >= p.min_run_px && len <= max_run && w > 0.0 && !cut && brighterThanBothSides(g, mask.cols, start, c, p)) {
+      if (len >= p.min_run_px && len <= max_run && w > 0.0 && !cut &&
+          brighterThanBothSides(g, mask.cols, start, c, p)) {
         runs.push_back({start, c, wc / w});
       }
     }

@@ -162,8 +162,9 @@ def run_detector(binary, out_dir, files, repeat=3):
     return cpu, dets
 
 
-def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, height=720, D=None, seed=1):
-    files = render_frames(scenario, out_dir, frames, spacing_s, width, height, D=D, seed=seed)
+def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, height=720, D=None, seed=1,
+             start_s=2.0):
+    files = render_frames(scenario, out_dir, frames, spacing_s, width, height, D=D, seed=seed, start_s=start_s)
     with open(os.path.join(out_dir, "truth.json")) as fh:
         truth = json.load(fh)["frames"]
     cpu, dets = run_detector(binary, out_dir, files)
