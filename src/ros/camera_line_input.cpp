@@ -86,18 +86,36 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
     } else {
       // Candidates: polylines in range with a segment in view, closest in (rho, gamma) first (weighted by R).
       const Eigen::Matrix2d R_inv = m.R.inverse();
-      std::vector<std::pair<double, std::shared_ptr<core::CameraLine>>> near;
+      struct Near {
+        double d2;
+        core::Vector h;
+        std::shared_ptr<core::CameraLine> model;
+      };
+      std::vector<Near> near;
       for (const auto* pl : ctx.map->polylinesNear(pm.camera_center_map_m, p.max_range_m, p.polyline_types)) {
         auto model = lineModel(*pl, cam, ctx, endpoints);
         core::Vector h;
         core::Matrix H;
         if (!model || !model->evaluate(*ctx.state, ctx.idx, h, H)) continue;
         const core::Vector r = model->residual(z, h);
-        near.emplace_back(r.dot(R_inv * r), model);
+        near.push_back({r.dot(R_inv * r), h, model});
       }
-      std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-      if (static_cast<int>(near.size()) > p.max_candidates) near.resize(p.max_candidates);
-      for (const auto& n : near) m.candidates.push_back(n.second);
+      std::sort(near.begin(), near.end(), [](const Near& a, const Near& b) { return a.d2 < b.d2; });
+      std::vector<const Near*> kept;
+      for (const auto& n : near) {
+        if (static_cast<int>(kept.size()) >= p.max_candidates) break;
+        // Two map lines on the same paint (coincident polylines) predict one image line: a candidate whose
+        // prediction lies within the detection's 1-sigma of a nearer one's is the same line, not a rival that
+        // would make the association ambiguous.
+        bool same = false;
+        for (const Near* k : kept) {
+          const core::Vector d = n.model->residual(k->h, n.h);
+          same = same || d.dot(R_inv * d) < 1.0;
+        }
+        if (same) continue;
+        kept.push_back(&n);
+        m.candidates.push_back(n.model);
+      }
     }
     if (!m.candidates.empty()) c.measurements.push_back(std::move(m));
   }

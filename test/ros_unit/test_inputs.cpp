@@ -336,6 +336,46 @@ TEST_F(InputsTest, CameraLinesNeedCameraInfoAndGiveOneCandidatePerMapId) {
   EXPECT_TRUE(c.measurements.empty());
 }
 
+TEST_F(InputsTest, CoincidentPolylinesAreOneCameraLineCandidate) {
+  geometry_msgs::TransformStamped t = staticTf("base_link", "camera_optical", 1.5, 0.0, 1.4);
+  const Eigen::Quaterniond q(core::Matrix3((core::Matrix3() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished()));
+  t.transform.rotation.w = q.w();
+  t.transform.rotation.x = q.x();
+  t.transform.rotation.y = q.y();
+  t.transform.rotation.z = q.z();
+  tf_.setTransform(t, "test", true);
+  ctx_.intrinsics = core::PinholeIntrinsics{1000, 1000, 640, 360, 1280, 720};
+  ctx_.state = &state_;
+  // 1001 and a second linestring on the same paint 2 mm beside it (two lanelets' bounds); then the second one
+  // 0.3 m away, a line of its own.
+  for (double offset : {0.002, 0.3}) {
+    HdMap map = testMap();
+    MapPolyline twin = map.polylines[0];
+    twin.id = 1002;
+    for (auto& pt : twin.points) pt.y += offset;
+    map.polylines.push_back(twin);
+    ctx_.map = std::make_shared<MapSnapshot>(map);
+    ImageLineArray a;
+    a.header.frame_id = "camera_optical";
+    ImageLine l;
+    l.map_id = 1001;  // first: the image line 1001 predicts, and its endpoints, as the detection
+    l.covariance = {4.0, 0, 0, 1e-4};
+    l.endpoints = {300.0, 700.0, 560.0, 420.0};
+    a.lines.push_back(l);
+    Conversion c = convertCameraLines(a, ctx_);
+    ASSERT_EQ(c.measurements.size(), 1u) << c.problem;
+    core::Vector h;
+    core::Matrix H;
+    ASSERT_TRUE(c.measurements[0].candidates[0]->evaluate(state_, ctx_.idx, h, H));
+    a.lines[0].map_id = 0;
+    a.lines[0].rho = h(0);
+    a.lines[0].gamma = h(1);
+    c = convertCameraLines(a, ctx_);
+    ASSERT_EQ(c.measurements.size(), 1u) << c.problem;
+    EXPECT_EQ(c.measurements[0].candidates.size(), offset < 0.01 ? 1u : 2u) << "offset " << offset;
+  }
+}
+
 }  // namespace
 }  // namespace dkff_localization
 
