@@ -52,15 +52,13 @@ constexpr int kSideGapPx = 2;
 
 bool brighterThanBothSides(const uint8_t* g, int cols, int start, int end, const DetectorParams& p) {
   const int side = std::max(end - start, 3);
-  int peak = 0, left = 255, right = 255;
+  int peak = 0, left = 255, right = 255;  // a side beyond the image border counts as dark (0)
   for (int c = start; c < end; ++c) peak = std::max(peak, static_cast<int>(g[c]));
-  for (int c = std::max(0, start - kSideGapPx - side); c < start - kSideGapPx; ++c) {
-    left = std::min(left, static_cast<int>(g[c]));
-  }
-  for (int c = end + kSideGapPx; c < std::min(cols, end + kSideGapPx + side); ++c) {
-    right = std::min(right, static_cast<int>(g[c]));
-  }
-  const int background = std::max(left == 255 ? 0 : left, right == 255 ? 0 : right);
+  const int l0 = std::max(0, start - kSideGapPx - side), l1 = start - kSideGapPx;
+  const int r0 = end + kSideGapPx, r1 = std::min(cols, end + kSideGapPx + side);
+  for (int c = l0; c < l1; ++c) left = std::min(left, static_cast<int>(g[c]));
+  for (int c = r0; c < r1; ++c) right = std::min(right, static_cast<int>(g[c]));
+  const int background = std::max(l0 < l1 ? left : 0, r0 < r1 ? right : 0);
   return peak - background > std::max(p.min_contrast, p.min_relative_contrast * background);
 }
 
@@ -164,8 +162,8 @@ void extractChains(const cv::Mat& image, const cv::Mat& tophat, const cv::Mat& m
   }
 }
 
-/// Runs at the ends of a chain that an end cap (or an occluder's edge) cuts short: fewer than [front, back) are
-/// whole cross-sections of the marking. A stripe's edges are straight, so on a straight stretch its run width is
+/// Runs at the ends of a chain that an end cap (or an occluder's edge) cuts short: only [front, back) are whole
+/// cross-sections of the marking. A stripe's edges are straight, so on a straight stretch its run width is
 /// affine in the row (1/depth is); fitted over the middle half of the chain, runs at either end narrower than the
 /// fit by more than kCapTolerance are cut by a cap not parallel to the run axis, and their centres slide towards
 /// the cap's corner (up to half the width off the centre line, the "spur" of an obliquely cut dash).
