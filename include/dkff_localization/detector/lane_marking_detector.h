@@ -8,7 +8,9 @@
 //  2. a pixel is paint when its top-hat exceeds both an absolute and a relative contrast (to the opened
 //     background), so that brightness changes and shadows scale the threshold;
 //  3. the centres of the paint runs of each row (column for the vertical element) are linked row to row into
-//     chains; a marking seen along the image columns gives one centre per row;
+//     chains; a marking seen along the image columns gives one centre per row; a run must also be brighter
+//     than the asphalt on both of its sides (a shadow's edge is a step); runs at a chain's ends narrower than
+//     its fitted width are cut by an end cap and only extend the segment (their centres are biased);
 //  4. each chain is split recursively into straight pieces (largest deviation > split tolerance), each piece
 //     fitted by total least squares; collinear pieces separated by small gaps are merged and refitted;
 //  5. the covariance of (rho, gamma) is propagated from the lateral uncertainty of the two endpoints, which
