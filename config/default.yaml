@@ -144,6 +144,11 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
 #             estimate_scale [false: estimate the speed scale error s online, v_measured = (1 + s) v; applies to
 #             speed and lateral velocity; ~local_filters speed_scale], scale_stddev [0.02: prior stddev of s],
 #             scale_bound [0.1: |s - prior| clamp, in [1e-6, 0.45]], scale_process_noise [1/s, 1e-8: random walk]
+#             road_height_from_map [false; 3d: the wheels are on the road, so the map's road height under the
+#             estimate (initialization.road_radius, road_polyline_types) is fused as base_link's height by a local
+#             filter of its own, `<name>_road_height`], road_height_stddev [m, 0.1: the map's height error],
+#             road_height_spacing [m, 5.0: travel between two fused heights; the map's error is correlated along
+#             the road]
 #   twist:    geometry_msgs/TwistWithCovarianceStamped of header.frame_id (TF to base_link): use_* and *_variance
 #             as odometry (no estimate_scale)
 #   imu:      use_yaw_rate [true], use_pitch_rate [true in 3d], use_longitudinal_accel [false], gravity [m/s^2,

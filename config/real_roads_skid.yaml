@@ -23,6 +23,9 @@ inputs:
     use_speed: true
     use_yaw_rate: true
     use_lateral_velocity: true
+    # The wheels are on the road: the map's road height under the estimate holds the height, which one lane
+    # line cannot tell from the lateral offset (it observes their ratio) and GPS altitude (~1 m) does not hold.
+    road_height_from_map: true
   - name: imu
     type: imu
     topic: imu/data

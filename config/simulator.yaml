@@ -17,6 +17,11 @@ map:
   # ElevationProfile file the map's own heights were made with; the road surface then follows it exactly
   # instead of interpolating the map heights. "" = use the map heights. [default maps/demo_town_elevation.yaml]
   base_elevation_file: maps/demo_town_elevation.yaml
+  # The map's height error (simulate_bag and the evaluation write the map with it; the road, the markings and
+  # the landmarks keep their true heights): a smooth random field of this stddev [m] and correlation length
+  # [m]. [default 0.0, 30.0]
+  height_error_m: 0.0
+  height_error_length_m: 30.0
 
 # Extra hills (ElevationProfile dict, see docs/SIMULATOR.md) added to the road AND to the map the simulator
 # observes; give the map server the same dict as its ~elevation parameter. {} = none. [default {}]

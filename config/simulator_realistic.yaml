@@ -4,6 +4,9 @@
 # a GPS with a wandering error whose fixes are stamped before the instant they describe, lane lines fitted to
 # noisy segment endpoints, detections without map ids, misses and clutter. Every key is in simulator.yaml.
 duration: 90.0                  # [s] capped to the route: the evaluation ends a drive 3 s after the stop
+map:
+  height_error_m: 0.05          # [m] the map's heights are a survey's: a smooth error the localizer's map has
+  height_error_length_m: 50.0   # [m] and the true road, markings and landmarks do not
 vehicle:
   model: bicycle                # driven by steering and speed controllers (not the filter's own model)
   speed_mps: 8.0                # [m/s] cruise on straights

@@ -1,6 +1,7 @@
 # State of one local filter of the decentralized Kalman filter (one per configured input).
 string name                    # input name from the `inputs` parameter
-string type                    # input type (gps, odometry, imu, steering, road_height, points3d, camera_points, camera_lines)
+string type                    # input type (gps, odometry, imu, steering, road_height, points3d, camera_points, camera_lines,
+                               # pose, twist, gnss_heading, gps_velocity, map_road_height)
 time last_stamp                # stamp of the newest measurement fused
 uint64 used                    # measurements fused so far
 uint64 rejected_gate           # measurements rejected by the Mahalanobis gate
@@ -21,3 +22,4 @@ float64 speed_scale            # odometry: speed scale factor (measured / true s
 float64 speed_scale_stddev     # its standard deviation; 0 when not estimated
 float64 gyro_bias              # [rad/s] imu: yaw-rate bias (measured - true), estimated with estimate_gyro_bias; 0 otherwise
 float64 gyro_bias_stddev       # [rad/s] its standard deviation; 0 when not estimated
+uint64 no_map_candidate        # detections with map_id 0 and no map element in range to match at the estimate: not fused

@@ -99,7 +99,11 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
       if (static_cast<int>(near.size()) > p.max_candidates) near.resize(p.max_candidates);
       for (const auto& n : near) m.candidates.push_back(n.second);
     }
-    if (!m.candidates.empty()) c.measurements.push_back(std::move(m));
+    if (m.candidates.empty()) {
+      ++c.no_candidate_items;
+      continue;
+    }
+    c.measurements.push_back(std::move(m));
   }
   return c;
 }

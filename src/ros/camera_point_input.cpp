@@ -59,7 +59,10 @@ Conversion convertCameraPoints(const ImagePointArray& msg, const InputContext& c
                 [](const auto& a, const auto& b) { return a.first < b.first; });
       if (static_cast<int>(near.size()) > p.max_candidates) near.resize(p.max_candidates);
       for (const auto& n : near) m.candidates.push_back(std::make_shared<core::CameraPoint>(cam, n.second->position_m));
-      if (m.candidates.empty()) continue;
+      if (m.candidates.empty()) {
+        ++c.no_candidate_items;
+        continue;
+      }
     }
     c.measurements.push_back(std::move(m));
   }

@@ -114,6 +114,18 @@ Keys odometryKeys() {
                        [](auto& p) -> auto& { return p.scale_estimation.bound; }));
   k.push_back(field<S>(P("scale_process_noise", "1/s", "random-walk density of s").nonNegative(),
                        [](auto& p) -> auto& { return p.scale_estimation.process_noise; }));
+  k.push_back(field<S>(P("road_height_from_map", "", "3d: the wheels are on the road: fuse the map's road height "
+                                                     "under the estimate (initialization's `road_radius`, "
+                                                     "`road_polyline_types`) as base_link's height, by a local "
+                                                     "filter of its own named `<name>_road_height`"),
+                       [](auto& p) -> auto& { return p.road_height_from_map; }));
+  k.push_back(field<S>(P("road_height_stddev", "m", "the map's height error (floor of the polylines' spread)")
+                           .positive(),
+                       [](auto& p) -> auto& { return p.road_height_stddev_m; }));
+  k.push_back(field<S>(P("road_height_spacing", "m", "horizontal travel between two fused road heights (the map's "
+                                                     "error is correlated along the road, not white)")
+                           .positive(),
+                       [](auto& p) -> auto& { return p.road_height_spacing_m; }));
   return k;
 }
 
@@ -123,6 +135,7 @@ void checkOdometry(const ParamReader& r, const LoadContext& ctx, S& p) {
   if (p.estimate_scale && !p.use_speed && !p.use_lateral_velocity) {
     r.fail("estimate_scale", "needs use_speed or use_lateral_velocity (the scale applies to velocities)");
   }
+  if (p.road_height_from_map && !ctx.model_3d) r.fail("road_height_from_map", "the 2d model has no height");
 }
 
 Keys imuKeys() {
@@ -264,6 +277,9 @@ std::vector<InputTypeInfo> makeTypes() {
       {InputType::kGpsVelocity, "gps_velocity", "geometry_msgs/TwistWithCovarianceStamped",
        "a gps input's `velocity_topic`", {}, nothing, noCheck,
        inputChannel(&LocalizerCore::addConverted<Twist, &convertGpsVelocity>), false},
+      {InputType::kMapRoadHeight, "map_road_height", "nav_msgs/Odometry",
+       "an odometry input's `road_height_from_map`: the map's road height under the estimate at its stamps", {},
+       nothing, noCheck, inputChannel(&LocalizerCore::addMapRoadHeight), false},
   };
 }
 

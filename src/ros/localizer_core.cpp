@@ -160,6 +160,11 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     slot.stats.last_problem = c.problem;
     warn(slot, WarnKind::kItemsRejected, std::to_string(c.rejected_items) + " item(s) rejected: " + c.problem, now_s);
   }
+  if (c.no_candidate_items > 0) {
+    slot.stats.no_map_candidate += c.no_candidate_items;
+    warn(slot, WarnKind::kNoCandidate, std::to_string(c.no_candidate_items) + " detection(s) without a map "
+         "element in range (max_range, polyline_types) at the estimate: not fused", now_s);
+  }
   if (c.measurements.empty()) return;
   // The fixed time offset applies before ordering: the measurement describes the vehicle at stamp + offset.
   const double t_s = c.stamp_s + slot.params.time_offset_s;
@@ -383,6 +388,7 @@ LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const
     f.excluded = s.excluded;
     f.dropped_duplicate = slot.stats.dropped_duplicate;
     f.waiting = slot.stats.waiting;
+    f.no_map_candidate = slot.stats.no_map_candidate;
     f.reinitializations = slot.stats.reinitializations;
     const std::size_t i = static_cast<std::size_t>(&slot - inputs_.data());
     timeOffset(i, f.time_offset, f.time_offset_stddev);

@@ -63,6 +63,34 @@ void addGpsVelocityInputs(const ParamReader& root, std::vector<InputParams>& inp
   }
 }
 
+/// The map_road_height inputs of the odometry inputs with road_height_from_map, appended to `inputs`.
+void addMapRoadHeightInputs(const ParamReader& root, const InitializationParams& init,
+                            std::vector<InputParams>& inputs) {
+  std::set<std::string> names;
+  for (const auto& in : inputs) names.insert(in.name);
+  const std::size_t configured = inputs.size();
+  for (std::size_t i = 0; i < configured; ++i) {
+    if (inputs[i].type != InputType::kOdometry || !inputs[i].road_height_from_map) continue;
+    // Its own local filter (a map, not a sensor: its NIS and faults are its own), clocked by the odometry's
+    // messages; the polylines are those of the initialization's road surface.
+    InputParams h = inputDefaults(InputType::kMapRoadHeight);
+    h.name = inputs[i].name + "_road_height";
+    h.filter.name = h.name;
+    h.topic = inputs[i].topic;
+    h.queue_size = inputs[i].queue_size;
+    h.time_offset_s = inputs[i].time_offset_s;
+    h.road_height_stddev_m = inputs[i].road_height_stddev_m;
+    h.road_height_spacing_m = inputs[i].road_height_spacing_m;
+    h.max_range_m = init.road_radius_m;
+    h.polyline_types = init.road_polyline_types;
+    if (!names.insert(h.name).second) {
+      root.fail("inputs", "the road height of odometry input '" + inputs[i].name + "' is named '" + h.name +
+                              "', which is already an input's name");
+    }
+    inputs.push_back(h);
+  }
+}
+
 }  // namespace
 
 InputParams loadInputParams(const ParamReader& r, bool model_3d) {
@@ -135,6 +163,7 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   }
   if (p.inputs.empty()) r.fail("inputs", "must list at least one input");
   addGpsVelocityInputs(r, p.inputs, p.is3d());
+  addMapRoadHeightInputs(r, p.initialization, p.inputs);
   // A saved seeds file (issue 8, time_offset_params.cpp) replaces the inputs' time_offset.
   const ParamReader seeds = r.child("time_offset_seeds");
   applyTimeOffsetSeeds(seeds, p.inputs);

@@ -58,7 +58,10 @@ Conversion convertPointDetections(const PointDetectionArray& msg, const InputCon
       for (const auto* l : near) {
         m.candidates.push_back(std::make_shared<core::Point3dSensor>(base_T_sensor, l->position_m));
       }
-      if (m.candidates.empty()) continue;  // nothing of the map in range: no measurement, not an error
+      if (m.candidates.empty()) {  // nothing of the map in range: no measurement, not an error, but counted
+        ++c.no_candidate_items;
+        continue;
+      }
     }
     c.measurements.push_back(std::move(m));
   }

@@ -8,7 +8,6 @@ namespace dkff_localization {
 
 namespace {
 
-constexpr double kMinZStddevM = 0.1;  ///< markings are painted on the road, but the map is not exact
 constexpr double kMinAlphaStddevRad = 0.01;
 const double kAlongCos = std::cos(25.0 * M_PI / 180.0);  ///< a segment "runs along the heading" within this
 
@@ -55,7 +54,8 @@ std::optional<RoadSurface> roadSurfaceAt(const MapSnapshot& map, const RoadSurfa
   RoadSurface s;
   s.polylines = count;
   s.z_m = z.mean();
-  s.z_variance_m2 = z.spread2() + kMinZStddevM * kMinZStddevM;
+  // Markings are painted on the road, but the map is not exact.
+  s.z_variance_m2 = z.spread2() + q.min_z_stddev_m * q.min_z_stddev_m;
   if (grade.sum_w > 0.0) {
     s.has_alpha = true;
     s.alpha_rad = std::atan(grade.mean());

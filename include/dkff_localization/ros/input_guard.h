@@ -84,6 +84,7 @@ enum class WarnKind {
   kDuplicate,
   kTooLarge,
   kCameraInfo,
+  kNoCandidate,
   kCount
 };
 

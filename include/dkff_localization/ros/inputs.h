@@ -61,6 +61,7 @@ struct Conversion {
   std::vector<core::Measurement> measurements;
   std::string problem;     ///< why (kInvalid, kWaitForTransform, kNotReady) or what was skipped (kOk)
   int rejected_items = 0;  ///< invalid detections dropped from an otherwise usable array
+  int no_candidate_items = 0;  ///< valid detections (map_id 0) with no map element in range to match: not fused
   double stamp_s = 0.0;
 
   static Conversion invalid(const std::string& why);
@@ -94,6 +95,15 @@ Conversion convertBodyTwist(const ros::Time& stamp, const std::string& frame,
 /// gps_velocity: a receiver's ENU velocity (linear.x east, .y north, .z up [m/s]) of the antenna
 /// header.frame_id -> GnssVelocity in the map frame.
 Conversion convertGpsVelocity(const geometry_msgs::TwistWithCovarianceStamped& msg, const InputContext& ctx);
+
+/// What a map_road_height input keeps between messages: where it last fused a road height.
+struct MapRoadHeightTrack {
+  std::optional<Eigen::Vector2d> last_xy_m;
+};
+/// map_road_height: at an odometry message's stamp, the map's road surface under the estimate (road_surface.h)
+/// as base_link's height (AbsolutePose z), once per road_height_spacing of travel (then an empty kOk).
+/// kNotReady without an estimate, a map or a ground-level polyline within the radius.
+Conversion convertMapRoadHeight(const nav_msgs::Odometry& msg, const InputContext& ctx, MapRoadHeightTrack* track);
 
 /// What a differential pose input keeps between messages: the previous pose in the map frame.
 struct PoseDifferencer {

@@ -40,6 +40,7 @@ struct InputStats {
   std::uint64_t dropped_duplicate = 0;  ///< exact copies (stamp and content) of a message within the window
   std::uint64_t too_large = 0;         ///< arrays beyond robustness.max_array_size (also counted invalid)
   std::uint64_t waiting = 0;           ///< map-relative measurements held back: estimate too uncertain to associate
+  std::uint64_t no_map_candidate = 0;  ///< detections (map_id 0) with no map element in range: not fused
   std::uint64_t reinitializations = 0;  ///< GPS inputs: re-initializations from this input's track
   std::deque<double> receive_times_s;  ///< receive times inside the diagnostics window (rate)
   double last_stamp_s = 0.0;
@@ -80,6 +81,8 @@ class LocalizerCore {
   void addCameraInfo(std::size_t input, const sensor_msgs::CameraInfo& msg);
   // The input types of src/ros/localizer_core_inputs.cpp.
   void addPose(std::size_t input, const geometry_msgs::PoseWithCovarianceStamped& msg, double now_s);
+  /// map_road_height: an odometry message clocks a road height from the map (map_road_height_input.cpp).
+  void addMapRoadHeight(std::size_t input, const nav_msgs::Odometry& msg, double now_s);
   /// A type whose converter needs only the message and the context (twist, gnss_heading, gps_velocity, ...):
   /// its registry entry's channel is &addConverted<M, &convertX> (defined in localizer_core_submit.h; any
   /// type's messages also go through deliverMessage, input_channel.h).
@@ -145,6 +148,7 @@ class LocalizerCore {
     int calibration_state = -1;  ///< first state index of its calibration (calibration.h); -1: none
     int num_calibration_states = 0;  ///< 1 (speed scale, gyro bias) or 2-3 (GPS east, north, up bias)
     std::shared_ptr<PoseDifferencer> differencer;  ///< differential pose inputs: the previous pose
+    std::shared_ptr<MapRoadHeightTrack> road_track;  ///< map_road_height inputs: the last fused position
   };
 
   InputContext context(const InputSlot& slot) const;

@@ -18,10 +18,11 @@
 
 namespace dkff_localization {
 
-/// kGpsVelocity is not configured by itself: a gps input's velocity_topic adds one (parameters.cpp).
+/// kGpsVelocity and kMapRoadHeight are not configured by themselves: a gps input's velocity_topic and an
+/// odometry input's road_height_from_map add them (parameters.cpp).
 enum class InputType {
   kGps, kOdometry, kImu, kSteering, kRoadHeight, kPoints3d, kCameraPoints, kCameraLines,
-  kPose, kTwist, kGnssHeading, kGpsVelocity
+  kPose, kTwist, kGnssHeading, kGpsVelocity, kMapRoadHeight
 };
 
 /// The `type` string of an input ("gps", "odometry", ...), as in LocalFilterStatus.type.
@@ -45,6 +46,13 @@ struct InputParams {
   double speed_variance = 0.01;           ///< [(m/s)^2] when the twist covariance is all zero
   double yaw_rate_variance = 1e-3;        ///< [(rad/s)^2] when the covariance is all zero (odometry and IMU)
   double lateral_velocity_variance = 0.01;  ///< [(m/s)^2]
+  // odometry: the wheels are on the road. With road_height_from_map, an input of type map_road_height named
+  // "<name>_road_height" (the loader adds it) fuses the map's road height under the estimate as the height of
+  // base_link, at the odometry's stamps, once per road_height_spacing of travel (the map's error is correlated
+  // along the road: fused every message it would read as white noise and the height would look far too sure).
+  bool road_height_from_map = false;
+  double road_height_stddev_m = 0.1;      ///< [m] the map's height error (and floor of the polylines' spread)
+  double road_height_spacing_m = 5.0;     ///< [m] horizontal travel between two fused road heights
   // imu (use_yaw_rate above also applies)
   bool use_pitch_rate = false;            ///< 3d model only
   bool use_longitudinal_accel = false;    ///< specific force along x: observes the climb angle (3d only)

@@ -27,6 +27,7 @@ struct RoadSurfaceQuery {
   double yaw_rad = 0.0;            ///< heading: the grade is taken along it
   double radius_m = 8.0;           ///< horizontal search radius [m]
   std::vector<std::string> types;  ///< ground-level polyline types; empty = all
+  double min_z_stddev_m = 0.1;     ///< the map's height error: floor of z_variance_m2's stddev [m]
 };
 
 /// The road under q.position_m: per polyline within the radius, the height of its horizontally closest point;

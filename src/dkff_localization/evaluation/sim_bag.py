@@ -81,7 +81,7 @@ def write_bag(scenario, path, selection: Optional[FeatureSelection] = None,
         statics = [ros_io.static_transform(p, c, tr, t0) for p, c, tr in scenario.static_transforms()]
         # Recorded just before the drive starts, so that a replay has the mounts and the map first.
         write("/tf_static", _tf_message(statics), t0 - 1e-3)
-        write("/map", to_msg(scenario.hd_map, stamp=ros_io.ros_time(t0)), t0 - 1e-3)
+        write("/map", to_msg(scenario.published_map, stamp=ros_io.ros_time(t0)), t0 - 1e-3)
         for t, m in scenario.events():
             if m is None:
                 continue

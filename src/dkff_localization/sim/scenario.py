@@ -47,6 +47,19 @@ def load_profile_file(path):
         raise ConfigError(f"map.base_elevation_file: cannot read {path} ({e})") from None
 
 
+def smooth_height_error(sigma_m, length_m, rng, waves=64):
+    """A stationary random field e(x, y) [m] with stddev sigma_m and a Gaussian correlation of length length_m
+    (random Fourier features: wave vectors ~ N(0, I / length_m^2), uniform phases)."""
+    k = rng.normal(0.0, 1.0 / length_m, size=(waves, 2))
+    phase = rng.uniform(0.0, 2.0 * np.pi, size=waves)
+    amplitude = sigma_m * np.sqrt(2.0 / waves)
+
+    def error(x, y):
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        return amplitude * np.cos(np.multiply.outer(x, k[:, 0]) + np.multiply.outer(y, k[:, 1]) + phase).sum(-1)
+    return error
+
+
 class Scenario:
     """Builds everything from the parameter dict (config/simulator.yaml documents every key)."""
 
@@ -66,6 +79,8 @@ class Scenario:
         self.projection = m.text("projection", "utm", ("utm", "local_cartesian"))
         o = m.section("origin")
         self.origin = (o.number("latitude", 49.02), o.number("longitude", 8.43), o.number("altitude", 0.0))
+        map_height_error = (m.number("height_error_m", 0.0, minimum=0.0),
+                            m.number("height_error_length_m", 30.0, positive=True))
         base_file = m.text("base_elevation_file", "")
         self.base_surface = load_profile_file(resolve_path(base_file, package_dir)) if base_file else None
         try:
@@ -138,6 +153,9 @@ class Scenario:
             hd_map = load_map(self.map_file, self.projection, self.origin,
                               elevation=None if self.elevation.is_flat() else self.elevation.height)
         self.hd_map = hd_map
+        # What the localizer gets: the map with its survey's height error (the truth keeps the true heights).
+        self.published_map = hd_map if map_height_error[0] == 0.0 else hd_map.with_elevation(
+            smooth_height_error(*map_height_error, sensor_rng(self.seed, "map_height_error")))
         self.world = World(self.trajectory, hd_map, MapGeodesy(self.projection, *self.origin))
 
         s = root.section("sensors")
