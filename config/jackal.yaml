@@ -36,5 +36,9 @@ inputs:
     # 1.3 m/s^2 while the messages claim 0.005 rad/s and 0.005 m/s^2. The pitch rate is left out; the climb
     # angle comes from the gravity component of the specific force, with the vibration as unmodelled noise.
     use_pitch_rate: false
+    # Kept although no state holds dv/dt: the robot's accelerations (~0.5 m/s^2) lie inside
+    # unmodelled_accel_variance, and nothing else observes the climb. Replayed on test2.bag (docs/NODE.md, "The
+    # Jackal bag"): with it the final z is 0.29 m (stddev 0.45; robot_localization 0.74 m), without it -2.58 m
+    # (stddev 11.9; horizontally 0.30 instead of 0.46 m from robot_localization).
     use_longitudinal_accel: true
     unmodelled_accel_variance: 2.0

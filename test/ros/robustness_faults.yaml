@@ -20,7 +20,10 @@ inputs:
   - name: imu
     type: imu
     topic: imu/data
-    use_longitudinal_accel: true
+    # Not the specific force: a car's dv/dt would read as climb (no state holds it). Replayed on a 60 s demo
+    # drive (simulate_bag seed 1) it changed nothing (horizontal RMSE 0.011 m, vertical 0.004 m either way)
+    # but gated 2 IMU messages: the lines, landmarks and GPS altitude hold the height here.
+    use_longitudinal_accel: false
   - name: steering
     type: steering
     topic: vehicle/steering_angle

@@ -106,7 +106,7 @@ TEST_F(LocalizerCoreInputsTest, AMessageOfAnotherClassIsRefusedByTheChannel) {
 }
 
 TEST(InputRegistry, EveryTypeHasAnEntryAndAChannel) {
-  for (int t = 0; t <= static_cast<int>(InputType::kGpsVelocity); ++t) {
+  for (int t = 0; t <= static_cast<int>(InputType::kMapRoadHeight); ++t) {
     const InputTypeInfo& info = inputType(static_cast<InputType>(t));
     EXPECT_EQ(static_cast<int>(info.type), t);
     EXPECT_TRUE(info.channel) << info.name;
@@ -114,10 +114,12 @@ TEST(InputRegistry, EveryTypeHasAnEntryAndAChannel) {
   }
   EXPECT_EQ(inputType(InputType::kTwist).channel->dataType(), "geometry_msgs/TwistWithCovarianceStamped");
   EXPECT_EQ(inputType(InputType::kGnssHeading).channel->dataType(), "sensor_msgs/Imu");
-  // gps_velocity comes from a gps input's velocity_topic, never from `type:`.
+  // gps_velocity and map_road_height come from a gps input's velocity_topic and an odometry input's
+  // road_height_from_map, never from `type:`.
   const auto names = configurableInputTypeNames();
   EXPECT_EQ(names.size(), 11u);
   EXPECT_EQ(std::count(names.begin(), names.end(), "gps_velocity"), 0);
+  EXPECT_EQ(std::count(names.begin(), names.end(), "map_road_height"), 0);
 }
 
 TEST(LocalizerCoreImuOrientation, TheOrientationHoldsTheYawWhileTheGyroBiasIsEstimated) {
