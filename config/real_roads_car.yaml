@@ -43,7 +43,7 @@ inputs:
     topic: camera/lane_lines
     camera_info_topic: camera/camera_info
     max_range: 50.0
-    max_iterations: 2
+    max_iterations: 3         # the type's default: 2 left a far transverse line's update unconverged (real02)
     polyline_types: [line_thin, line_thick, stop_line]
   - name: lidar_landmarks        # map_id 0: associated by the localizer
     type: points3d
