@@ -94,7 +94,17 @@ def main(argv=None):
     p.add_argument("--quick", action="store_true", help="a subset: 2 routes, 1 seed, no demo town")
     p.add_argument("--keep-bags", action="store_true")
     p.add_argument("--out", default=".build/real_roads", help="output directory (results.json, table.md)")
+    p.add_argument("--gps-error-figure", default=None, metavar="PNG",
+                   help="instead: set (a) on one drive against the GPS's true Gauss-Markov error, as a figure")
+    p.add_argument("--gps-error-drive", default="real01:3", metavar="DRIVE:SEED", help="its drive [real01:3]")
     a = p.parse_args(argv)
+    if a.gps_error_figure:
+        from dkff_localization.evaluation import real_roads_gps
+        name, seed = a.gps_error_drive.split(":")
+        numbers = real_roads_gps.figure(a.gps_error_figure, name, int(seed), os.path.join(a.out, "gps_error"),
+                                        read_yaml(rr.CALIBRATION_CONFIG) if a.calibration else None)
+        print(json.dumps(numbers, indent=1))
+        return 0
     if a.quick:
         a.routes, a.seeds, a.no_demo = min(a.routes, 2), 1, True
     profiles = [x for x in a.profiles.split(",") if x]

@@ -115,7 +115,7 @@ class GpsSensor(Sensor):
         variance = self.sigma_m**2 + (self.markov_sigma_m**2 if self.covariance_includes_markov else 0.0)
         return Measurement(self.name, t, self.frame_id, {
             "latitude": lat, "longitude": lon, "altitude": alt, "covariance": np.diag(variance),
-            "true_position": antenna, "position": noisy})
+            "true_position": antenna, "position": noisy, "markov_error": self.markov_m.copy()})
 
 
 class WheelOdometrySensor(Sensor):
