@@ -42,6 +42,9 @@ inputs:
     max_range: 50.0
     max_iterations: 3         # the type's default: 2 left a far transverse line's update unconverged (real02)
     polyline_types: [line_thin, line_thick, stop_line]
+    # Lines wait while the heading stddev exceeds 0.02 rad (the start's is 0.1): matched then, the first
+    # lines pulled a standing car 2-4 m along the road with a tight covariance (real03 and real05 seed 1).
+    max_yaw_stddev: 0.02
   - name: lidar_landmarks        # map_id 0: associated by the localizer
     type: points3d
     topic: lidar/landmarks

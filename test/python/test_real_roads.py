@@ -84,6 +84,11 @@ def test_the_drive_is_realistic(realistic_bag):
     assert records.gyro_bias[-1][1] == pytest.approx(0.003, abs=5e-4)
     # The GPS fix describes the car 0.12 s after its stamp.
     assert scenario.sensor("gps").stamp_lead_s == pytest.approx(0.12)
+    # The map in the bag has a surveyed map's height error; the truth keeps the true heights, so the road height
+    # the localizer takes from the map is not the truth.
+    dz = np.concatenate([p.points[:, 2] - q.points[:, 2]
+                         for p, q in zip(scenario.published_map.polylines, scenario.hd_map.polylines)])
+    assert 0.01 < np.sqrt(np.mean(dz * dz)) < 0.1
 
 
 @pytest.mark.parametrize("which", ["car_a", "car_b"])
@@ -101,6 +106,14 @@ def test_covariance_not_overconfident(which, request):
     s = request.getfixturevalue(which)
     assert s["nees_mean"] <= 3.0, "2D NEES mean %.1f (%.0f %% inside the 95 %% ellipse)" % (
         s["nees_mean"], 100.0 * s["nees_in95"])
+
+
+def test_the_road_height_from_the_map_is_fused(car_b):
+    # One lane line observes the ratio of its lateral offset to the camera height: the map's road height under
+    # the car holds the height, and so the lateral offset (docs/EVALUATION.md, "Real roads").
+    h = car_b["gating"]["wheel_odometry_road_height"]
+    assert h["used"] > 20, "road heights used %d, gated %d" % (h["used"], h["rejected_gate"])
+    assert h["rejected_fraction"] < 0.1
 
 
 def test_odometry_scale_converges(car_a):

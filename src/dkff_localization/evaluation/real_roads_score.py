@@ -124,6 +124,7 @@ def gating(statuses):
         out[name] = {"used": int(last.used), "rejected_gate": int(last.rejected_gate),
                      "rejected_fraction": float(last.rejected_gate) / seen if seen else 0.0,
                      "rejected_invalid": int(last.rejected_invalid), "dropped_late": int(last.dropped_late),
+                     "no_map_candidate": int(getattr(last, "no_map_candidate", 0)),
                      "excluded_fraction": len(excluded) / len(series),
                      "first_excluded_s": float(excluded[0]) if excluded else None}
     return out
