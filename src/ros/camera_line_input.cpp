@@ -117,7 +117,11 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
         m.candidates.push_back(n.model);
       }
     }
-    if (!m.candidates.empty()) c.measurements.push_back(std::move(m));
+    if (m.candidates.empty()) {
+      ++c.no_candidate_items;
+      continue;
+    }
+    c.measurements.push_back(std::move(m));
   }
   return c;
 }
