@@ -158,11 +158,12 @@ ReplayResult BagReplay::run() {
 }
 
 bool BagReplay::wanted(const rosbag::ConnectionInfo& c) const {
-  const Route r = routeOf(c.topic, c.datatype);
+  const Route r = routeOf(c.topic, c.datatype, c.md5sum);
   return r.tf || r.tf_static || r.map || r.copy || !r.inputs.empty() || !r.infos.empty();
 }
 
-BagReplay::Route BagReplay::routeOf(const std::string& raw_topic, const std::string& datatype) const {
+BagReplay::Route BagReplay::routeOf(const std::string& raw_topic, const std::string& datatype,
+                                    const std::string& md5sum) const {
   const std::string topic = normalizeTopic(raw_topic);
   Route r;
   r.tf = topic == "tf";
@@ -170,7 +171,11 @@ BagReplay::Route BagReplay::routeOf(const std::string& raw_topic, const std::str
   r.map = datatype == kHdMapType && options_.map_bag.empty();
   for (std::size_t i = 0; i < params_.inputs.size(); ++i) {
     if (!info_topics_[i].empty() && info_topics_[i] == topic) r.infos.push_back(i);
-    if (input_topics_[i] == topic) r.inputs.push_back(i);
+    if (input_topics_[i] != topic) continue;
+    r.inputs.push_back(i);
+    // The type is the connection's: checked here once, not per message.
+    const InputChannel& channel = *inputType(params_.inputs[i].type).channel;
+    if (datatype != channel.dataType() || md5sum != channel.md5Sum()) r.mistyped.push_back(i);
   }
   if (!options_.output_bag.empty()) {
     for (const auto& copy : options_.copy_topics) r.copy = r.copy || normalizeTopic(copy) == topic;
@@ -180,7 +185,9 @@ BagReplay::Route BagReplay::routeOf(const std::string& raw_topic, const std::str
 
 void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
   auto found = routes_.find(&m.getTopic());
-  if (found == routes_.end()) found = routes_.emplace(&m.getTopic(), routeOf(m.getTopic(), m.getDataType())).first;
+  if (found == routes_.end()) {
+    found = routes_.emplace(&m.getTopic(), routeOf(m.getTopic(), m.getDataType(), m.getMD5Sum())).first;
+  }
   const Route& route = found->second;
   if (route.tf || route.tf_static) {
     if (tf2_msgs::TFMessage::ConstPtr tf = m.instantiate<tf2_msgs::TFMessage>()) {
@@ -191,6 +198,7 @@ void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
           // A malformed transform (NaN, empty frame) is skipped, as the node's listener would.
         }
       }
+      if (route.tf_static) core_->staticTransformsChanged();
     }
   } else if (route.map) {
     if (HdMap::ConstPtr map = m.instantiate<HdMap>()) {
@@ -205,24 +213,47 @@ void BagReplay::onMessage(const rosbag::MessageInstance& m, double now_s) {
       core_->addCameraInfo(i, *msg);
     }
   }
-  for (std::size_t i : route.inputs) addInput(i, m, now_s);
+  for (std::size_t i : route.inputs) {
+    addInput(i, m, now_s, std::find(route.mistyped.begin(), route.mistyped.end(), i) != route.mistyped.end());
+  }
   if (writing_bag_ && route.copy) out_->write(m.getTopic(), m.getTime(), m);
 }
 
-void BagReplay::addInput(std::size_t i, const rosbag::MessageInstance& m, double now_s) {
+namespace {
+
+/// The stream rosbag copies a message's serialized bytes into (MessageInstance::write calls advance(size)
+/// once): the record header is parsed once per message, where size() and an OStream of that size parse it
+/// three times.
+class GrowingBuffer {
+ public:
+  explicit GrowingBuffer(std::vector<std::uint8_t>& bytes) : bytes_(bytes) {}
+  std::uint8_t* advance(std::uint32_t n) {
+    if (bytes_.size() < n) bytes_.resize(n);  // the buffer only grows: no allocation per message
+    size_ = n;
+    return bytes_.data();
+  }
+  std::uint32_t size() const { return size_; }
+
+ private:
+  std::vector<std::uint8_t>& bytes_;
+  std::uint32_t size_ = 0;
+};
+
+}  // namespace
+
+void BagReplay::addInput(std::size_t i, const rosbag::MessageInstance& m, double now_s, bool mistyped) {
   const InputParams& in = params_.inputs[i];
   CpuTimer timer(options_.time_core ? &result_.core_s : nullptr);
   // The registry's channel of the input's type (input_registry.cpp) takes the bag's serialized bytes.
   const InputChannel& channel = *inputType(in.type).channel;
-  if (m.getDataType() != channel.dataType() || m.getMD5Sum() != channel.md5Sum()) {
+  if (mistyped) {
     std::fprintf(stderr, "dkff_replay: %s is %s, not the type input '%s' expects; skipped\n",
                  m.getTopic().c_str(), m.getDataType().c_str(), in.name.c_str());
     return;
   }
-  message_bytes_.resize(m.size());
-  ros::serialization::OStream bytes(message_bytes_.data(), m.size());
+  GrowingBuffer bytes(message_bytes_);
   m.write(bytes);
-  channel.feed(*core_, i, message_bytes_.data(), m.size(), now_s);
+  channel.feed(*core_, i, message_bytes_.data(), bytes.size(), now_s);
   ++result_.messages;
 }
 

@@ -55,12 +55,13 @@ class BagReplay {
   struct Route {
     bool tf = false, tf_static = false, map = false, copy = false;
     std::vector<std::size_t> inputs, infos;  ///< indices into params_.inputs
+    std::vector<std::size_t> mistyped;       ///< of `inputs`: the connection's type (or MD5) is not the channel's
   };
   /// A connection the replay reads: an input, its CameraInfo, TF, the map, or a --copy topic.
   bool wanted(const rosbag::ConnectionInfo& c) const;
-  Route routeOf(const std::string& topic, const std::string& datatype) const;
+  Route routeOf(const std::string& topic, const std::string& datatype, const std::string& md5sum) const;
   void onMessage(const rosbag::MessageInstance& m, double now_s);
-  void addInput(std::size_t i, const rosbag::MessageInstance& m, double now_s);
+  void addInput(std::size_t i, const rosbag::MessageInstance& m, double now_s, bool mistyped);
   void emitOutputs(double t_s);
   void writeStatusCsv(double t_s);
   std::optional<HdMap> readMap(const std::string& path) const;

@@ -48,7 +48,7 @@ Conversion makeCameraProjection(const std::string& frame_id, const ros::Time& st
   if (frame.empty()) return Conversion::invalid("empty header.frame_id (the camera optical frame)");
   core::Isometry3 base_T_camera;
   std::string error;
-  if (!lookupTransform(*ctx.tf, ctx.base_frame, frame, stamp, base_T_camera, &error)) {
+  if (!lookupTransform(ctx, ctx.base_frame, frame, stamp, base_T_camera, &error)) {
     return Conversion::waitForTransform(error);
   }
   auto cam = std::make_shared<core::CameraProjection>(*ctx.intrinsics, base_T_camera, ctx.params->min_depth_m);

@@ -46,7 +46,7 @@ Conversion gpsFixToMap(const sensor_msgs::NavSatFix& msg, const InputContext& ct
 
   core::Isometry3 base_T_gps;
   std::string error;
-  if (!lookupTransform(*ctx.tf, ctx.base_frame, frame, msg.header.stamp, base_T_gps, &error)) {
+  if (!lookupTransform(ctx, ctx.base_frame, frame, msg.header.stamp, base_T_gps, &error)) {
     return Conversion::waitForTransform(error);
   }
   out.lever_arm_m = base_T_gps.translation();

@@ -34,7 +34,7 @@ Conversion convertGpsVelocity(const geometry_msgs::TwistWithCovarianceStamped& m
   }
   core::Isometry3 base_T_antenna;
   std::string error;
-  if (!lookupTransform(*ctx.tf, ctx.base_frame, frame, msg.header.stamp, base_T_antenna, &error)) {
+  if (!lookupTransform(ctx, ctx.base_frame, frame, msg.header.stamp, base_T_antenna, &error)) {
     return Conversion::waitForTransform(error);
   }
   // ENU -> map grid: the UTM grid is turned by the meridian convergence, taken at the origin (it changes by

@@ -41,7 +41,7 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, d
   if (!heading_lost_since_s_ && t_s - dkff_->time() < kMinSilenceForHeadingLoss_s) return false;
   core::Vector x;
   core::Matrix P;
-  dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
+  predictedAt(t_s, x, P);
   const double yaw_stddev_rad = std::sqrt(std::max(P(stateIndex().yaw, stateIndex().yaw), 0.0));
   if (!(yaw_stddev_rad > max_yaw_stddev_rad)) {
     heading_lost_since_s_.reset();  // a pose request or a heading measurement brought it back

@@ -38,7 +38,7 @@ Conversion convertImu(const sensor_msgs::Imu& msg, const InputContext& ctx) {
 
   core::Isometry3 base_T_imu;
   std::string error;
-  if (!lookupTransform(*ctx.tf, ctx.base_frame, frame, msg.header.stamp, base_T_imu, &error)) {
+  if (!lookupTransform(ctx, ctx.base_frame, frame, msg.header.stamp, base_T_imu, &error)) {
     return Conversion::waitForTransform(error);
   }
   const core::Matrix3 R_bi = base_T_imu.linear();
@@ -115,7 +115,7 @@ bool imuAttitude(const sensor_msgs::Imu& msg, const InputContext& ctx, double& y
   if (!q.coeffs().allFinite() || std::abs(q.norm() - 1.0) > 0.1) return fail("orientation is not a unit quaternion");
   core::Isometry3 base_T_imu;
   std::string error;
-  if (!lookupTransform(*ctx.tf, ctx.base_frame, normalizeFrame(msg.header.frame_id), msg.header.stamp,
+  if (!lookupTransform(ctx, ctx.base_frame, normalizeFrame(msg.header.frame_id), msg.header.stamp,
                        base_T_imu, &error)) {
     return fail(error);
   }

@@ -38,7 +38,7 @@ Conversion orientationMeasurement(const sensor_msgs::Imu& msg, const InputContex
   }
   core::Isometry3 base_T_sensor;
   std::string error;
-  if (!lookupTransform(*ctx.tf, ctx.base_frame, frame, msg.header.stamp, base_T_sensor, &error)) {
+  if (!lookupTransform(ctx, ctx.base_frame, frame, msg.header.stamp, base_T_sensor, &error)) {
     return Conversion::waitForTransform(error);
   }
   const core::Matrix3 R = q.normalized().toRotationMatrix() * base_T_sensor.linear().transpose();

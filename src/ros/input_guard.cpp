@@ -2,6 +2,7 @@
 #include "dkff_localization/ros/input_guard.h"
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -10,9 +11,18 @@
 namespace dkff_localization {
 
 std::uint64_t hashBytes(const std::uint8_t* data, std::size_t size) {
+  // FNV-1a's step on 8 bytes at a time (a byte at a time was 3 % of a replay). Each step is a bijection of
+  // the running hash, so two messages that differ in one word never collide; the last shift spreads the high
+  // bits into the low ones that pick the set's bucket.
   std::uint64_t h = 1469598103934665603ull;
-  for (std::size_t i = 0; i < size; ++i) h = (h ^ data[i]) * 1099511628211ull;
-  return h;
+  std::size_t i = 0;
+  for (; i + 8 <= size; i += 8) {
+    std::uint64_t word;
+    std::memcpy(&word, data + i, 8);
+    h = (h ^ word) * 1099511628211ull;
+  }
+  for (; i < size; ++i) h = (h ^ data[i]) * 1099511628211ull;
+  return h ^ (h >> 29);
 }
 
 std::uint64_t DuplicateFilter::key(double stamp_s, std::uint64_t hash) {

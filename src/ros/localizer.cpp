@@ -63,9 +63,12 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   for (const auto& key : unused) ROS_WARN("dkff_localization: unknown parameter %s ignored (misspelled?)", key.c_str());
 
   tf_buffer_ = std::make_shared<tf2_ros::Buffer>();
-  tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
   core_ = std::make_unique<LocalizerCore>(
       params, tf_buffer_, [this](LocalizerCore::LogLevel level, const std::string& text) { logFromCore(level, text); });
+  tf_listener_ = std::make_unique<TfListener>(*tf_buffer_, nh_, [this] {
+    std::lock_guard<std::mutex> lock(mutex_);
+    core_->staticTransformsChanged();
+  });
 
   core_->setWaitForInputs(params.wait_for_inputs == "always" ||
                           (params.wait_for_inputs == "auto" && ros::Time::isSimTime()));
@@ -122,6 +125,7 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
 }
 
 Localizer::~Localizer() {
+  tf_listener_.reset();
   if (map_spinner_) map_spinner_->stop();
   region_timer_.stop();
   timer_.stop();

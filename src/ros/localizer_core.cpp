@@ -96,6 +96,7 @@ InputContext LocalizerCore::context(const InputSlot& slot) const {
   InputContext ctx;
   ctx.params = &slot.params;
   ctx.tf = tf_.get();
+  ctx.transforms = &transforms_;
   ctx.base_frame = params_.base_frame;
   ctx.map_frame = params_.map_frame;
   ctx.idx = stateIndex();
@@ -347,9 +348,23 @@ void LocalizerCore::update(double now_s) {
   checkReinitialization(now_s);
 }
 
+void LocalizerCore::predictedAt(double t_s, core::Vector& x, core::Matrix& P) const {
+  Prediction& c = prediction_;
+  const double t = std::max(t_s, dkff_->time());
+  const core::Vector& fx = dkff_->state();
+  const core::Matrix& fP = dkff_->covariance();
+  if (!(c.valid && c.t_s == t && c.filter_time_s == dkff_->time() && c.filter_x.size() == fx.size() &&
+        c.filter_P.rows() == fP.rows() && c.filter_x == fx && c.filter_P == fP)) {
+    dkff_->predicted(t, c.x, c.P);
+    c.valid = true, c.t_s = t, c.filter_time_s = dkff_->time();
+    c.filter_x = fx, c.filter_P = fP;
+  }
+  x = c.x, P = c.P;
+}
+
 bool LocalizerCore::estimate(double t_s, core::Vector& x, core::Matrix& P) const {
   if (!initialized()) return false;
-  dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
+  predictedAt(t_s, x, P);
   return x.allFinite() && P.allFinite();
 }
 

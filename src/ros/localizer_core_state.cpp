@@ -98,7 +98,7 @@ void LocalizerCore::holdUnassociable(InputSlot& slot, Conversion& c, double t_s,
   // measurement before it, and its covariance knows nothing of the silence since.
   core::Vector x;
   core::Matrix P;
-  dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
+  predictedAt(t_s, x, P);
   std::string problem;
   auto keep = c.measurements.begin();
   for (auto& m : c.measurements) {

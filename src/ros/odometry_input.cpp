@@ -61,7 +61,7 @@ Conversion convertBodyTwist(const ros::Time& stamp, const std::string& frame,
   if (!child.empty() && child != ctx.base_frame) {
     core::Isometry3 base_T_child;
     std::string error;
-    if (!lookupTransform(*ctx.tf, ctx.base_frame, child, stamp, base_T_child, &error)) {
+    if (!lookupTransform(ctx, ctx.base_frame, child, stamp, base_T_child, &error)) {
       return Conversion::waitForTransform(error);
     }
     const core::Matrix3 R = base_T_child.linear();

@@ -22,7 +22,7 @@ Conversion convertPointDetections(const PointDetectionArray& msg, const InputCon
 
   core::Isometry3 base_T_sensor;
   std::string error;
-  if (!lookupTransform(*ctx.tf, ctx.base_frame, frame, msg.header.stamp, base_T_sensor, &error)) {
+  if (!lookupTransform(ctx, ctx.base_frame, frame, msg.header.stamp, base_T_sensor, &error)) {
     return Conversion::waitForTransform(error);
   }
   const core::Isometry3 map_T_sensor =

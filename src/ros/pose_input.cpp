@@ -78,7 +78,7 @@ Conversion poseInMap(const geometry_msgs::PoseWithCovarianceStamped& msg, const 
   }
   core::Isometry3 map_T_frame;
   std::string error;
-  if (!lookupTransform(*ctx.tf, ctx.map_frame, frame, msg.header.stamp, map_T_frame, &error)) {
+  if (!lookupTransform(ctx, ctx.map_frame, frame, msg.header.stamp, map_T_frame, &error)) {
     return Conversion::waitForTransform(error);
   }
   core::Isometry3 frame_T_base = core::Isometry3::Identity();

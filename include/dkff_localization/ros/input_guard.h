@@ -21,7 +21,7 @@
 
 namespace dkff_localization {
 
-/// FNV-1a over the bytes.
+/// FNV-1a's multiply-xor over the bytes, a 64-bit word per step.
 std::uint64_t hashBytes(const std::uint8_t* data, std::size_t size);
 
 /// Hash of a message's serialized form (header stamp and every field) without header.seq, which a publisher
@@ -30,13 +30,15 @@ std::uint64_t hashBytes(const std::uint8_t* data, std::size_t size);
 template <class Msg>
 std::uint64_t messageHash(const Msg& msg) {
   const std::uint32_t n = ros::serialization::serializationLength(msg);
-  std::vector<std::uint8_t> buffer(n);
+  // One buffer per thread, grown to the largest message: no allocation per message.
+  thread_local std::vector<std::uint8_t> buffer;
+  if (buffer.size() < n) buffer.resize(n);
   ros::serialization::OStream stream(buffer.data(), n);
   ros::serialization::serialize(stream, msg);
   // The header is the first field of every input message: its seq (uint32, little endian) comes first.
   const std::uint32_t seq = msg.header.seq;
   if (n >= 4 && std::memcmp(buffer.data(), &seq, 4) == 0) std::memset(buffer.data(), 0, 4);
-  return hashBytes(buffer.data(), buffer.size());
+  return hashBytes(buffer.data(), n);
 }
 
 /// Elements of an array message (0 for the others): those have a bound (robustness.max_array_size).

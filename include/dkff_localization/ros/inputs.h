@@ -31,10 +31,14 @@
 
 namespace dkff_localization {
 
+class StaticTransformCache;  // transform_cache.h
+
 /// Everything a converter needs besides the message.
 struct InputContext {
   const InputParams* params = nullptr;
   const tf2::BufferCore* tf = nullptr;
+  /// The owner's cache of static extrinsics (transform_cache.h); nullptr: every lookup goes to `tf`.
+  StaticTransformCache* transforms = nullptr;
   std::string base_frame = "base_link";
   std::string map_frame = "map";
   core::StateIndex idx;
@@ -67,6 +71,10 @@ struct Conversion {
   static Conversion waitForTransform(const std::string& why);
   static Conversion notReady(const std::string& why);
 };
+
+/// target_T_source at `stamp` (message_checks.h's lookupTransform), through ctx.transforms when it is set.
+bool lookupTransform(const InputContext& ctx, const std::string& target, const std::string& source,
+                     const ros::Time& stamp, core::Isometry3& target_T_source, std::string* error);
 
 /// A GPS fix expressed in the map frame (also used by the initializer).
 struct GpsFixInMap {

@@ -16,7 +16,6 @@
 #include <std_srvs/Empty.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
-#include <tf2_ros/transform_listener.h>
 
 #include <cstdint>
 #include <memory>
@@ -25,6 +24,7 @@
 #include <vector>
 
 #include "dkff_localization/ros/localizer_core.h"
+#include "dkff_localization/ros/tf_listener.h"
 
 namespace dkff_localization {
 
@@ -76,7 +76,7 @@ class Localizer {
 
   ros::NodeHandle nh_, pnh_;
   std::shared_ptr<tf2_ros::Buffer> tf_buffer_;
-  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  std::unique_ptr<TfListener> tf_listener_;  ///< started after core_ and stopped first (it calls into core_)
 
   std::mutex mutex_;  ///< serializes every call into core_ (nodelet callbacks run on several threads)
   std::unique_ptr<LocalizerCore> core_;

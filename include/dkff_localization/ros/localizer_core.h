@@ -28,6 +28,7 @@
 #include "dkff_localization/ros/map_cache.h"
 #include "dkff_localization/ros/parameters.h"
 #include "dkff_localization/ros/reinitializer.h"
+#include "dkff_localization/ros/transform_cache.h"
 
 namespace dkff_localization {
 
@@ -104,6 +105,10 @@ class LocalizerCore {
   /// setWaitForInputs: only as far as every delivering input has reached, input_watermark.h).
   void update(double now_s);
   void setWaitForInputs(bool wait) { wait_for_inputs_ = wait; }
+  /// The owner of the tf2 buffer calls this after it put a /tf_static message into it: the sensor extrinsics
+  /// of static chains are looked up once (transform_cache.h) until then.
+  void staticTransformsChanged() { transforms_.invalidate(); }
+  const StaticTransformCache& transformCache() const { return transforms_; }
 
   bool initialized() const;
   /// The fused estimate predicted to max(t_s, filter time); false before initialization.
@@ -179,11 +184,15 @@ class LocalizerCore {
   void initialize(const InitialState& s, const std::string& how);
   /// GPS initialization, 3d: height and climb angle from the map's road surface (road_surface.h), if any.
   void applyRoadSurface(InitialState& s) const;
+  /// dkff_->predicted(max(t_s, filter time)), computed once for a time and filter state: the camera and lidar
+  /// inputs of one frame share a stamp, and the filter changes only in update().
+  void predictedAt(double t_s, core::Vector& x, core::Matrix& P) const;
   void warn(const InputSlot& slot, WarnKind kind, const std::string& problem, double now_s);
   void log(LogLevel level, const std::string& text) const;
 
   LocalizerParams params_;
   std::shared_ptr<const tf2::BufferCore> tf_;
+  mutable StaticTransformCache transforms_;  ///< a cache: the converters' lookups through const context()
   LogSink log_;
   /// The augmented motion model when an input estimates its time offset or a calibration online, else null
   /// (declared before dkff_, which is built from it).
@@ -201,6 +210,15 @@ class LocalizerCore {
   double newest_measurement_s_ = -1e300;       ///< newest stamp handed to the filter (heading_loss.cpp)
   InputWatermark watermark_;
   bool wait_for_inputs_ = false;
+  /// predictedAt()'s last answer and what it was computed from (compared exactly: the same inputs give the
+  /// same prediction, so the estimate does not change).
+  struct Prediction {
+    bool valid = false;
+    double t_s = 0.0, filter_time_s = 0.0;
+    core::Vector filter_x, x;
+    core::Matrix filter_P, P;
+  };
+  mutable Prediction prediction_;
 };
 
 }  // namespace dkff_localization
