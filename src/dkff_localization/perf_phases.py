@@ -8,7 +8,7 @@ import subprocess
 # (phase, pattern on a frame's symbol), the most specific first.
 PHASES = [
     ("TF lookups (sensor extrinsics)", r"tf2::BufferCore::(lookupTransform|walkToTopParent|_getParent)|"
-                                       r"dkff_localization::lookupTransform|ExtrinsicsCache"),
+                                       r"dkff_localization::lookupTransform|StaticTransformCache"),
     ("output: ~local_filters", r"Localizer::publishStatus|LocalizerCore::filterStatus|LocalFilterStatus"),
     ("output: diagnostics", r"diagnostic_updater|fill(Input|Filter)Diagnostics"),
     ("output: TF", r"tf2_ros::TransformBroadcaster"),
@@ -19,8 +19,8 @@ PHASES = [
                                            r"dkff_localization::convert|Localizer::countSequence"),
     ("filter (queue, epochs, fusion)", r"LocalizerCore::update"),
     ("deserialization", r"ros::serialization|::deserialize|MessageDeserializer|SubscriptionCallbackHelper"),
-    ("TF listener (/tf, /tf_static in)", r"tf2_ros::TransformListener|tf2::BufferCore::(setTransform|insertData)|"
-                                         r"TimeCache"),
+    ("TF listener (/tf, /tf_static in)", r"tf2_ros::TransformListener|TfListener|"
+                                         r"tf2::BufferCore::(setTransform|insertData)|TimeCache"),
     ("timers and /clock", r"clockCallback|ros::Time::setNow|TimerManager|ros::TimeBase|Localizer::onTimer"),
     ("callback queue", r"ros::CallbackQueue|ros::Subscription::|SubscriptionQueue"),
     ("transport (sockets, poll)", r"ros::(TransportTCP|PollSet|PollManager|Connection|TransportPublisherLink|"
