@@ -35,15 +35,26 @@ CovarianceStatus extractCovariance(const double* cov, int n, const std::vector<i
   return CovarianceStatus::kValid;
 }
 
+namespace {
+
+/// The factorization test of isSymmetricPositiveDefinite in matrices of type M.
+template <class M>
+bool factorsWell(const core::Matrix& R, double scale) {
+  const Eigen::LLT<M> llt(M(0.5 * (R + R.transpose())));
+  if (llt.info() != Eigen::Success) return false;
+  // A numerically singular matrix passes LLT with a tiny pivot; require a sane condition (the diagonal of L).
+  return llt.matrixLLT().diagonal().minCoeff() > 1e-9 * std::sqrt(scale);
+}
+
+}  // namespace
+
 bool isSymmetricPositiveDefinite(const core::Matrix& R) {
   if (R.rows() != R.cols() || R.rows() == 0 || !R.allFinite()) return false;
   const double scale = R.cwiseAbs().maxCoeff();
   if (!((R - R.transpose()).cwiseAbs().maxCoeff() <= 1e-9 * scale)) return false;
-  Eigen::LLT<core::Matrix> llt(0.5 * (R + R.transpose()));
-  if (llt.info() != Eigen::Success) return false;
-  // A numerically singular matrix passes LLT with a tiny pivot; require a sane condition.
-  const core::Vector d = core::Matrix(llt.matrixL()).diagonal();
-  return d.minCoeff() > 1e-9 * std::sqrt(scale);
+  // Every message's covariance is checked: up to 6 x 6 (a twist, a pose) on the stack, no allocation.
+  if (R.rows() <= 6) return factorsWell<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>>(R, scale);
+  return factorsWell<core::Matrix>(R, scale);
 }
 
 std::string normalizeFrame(const std::string& frame_id) {
