@@ -1,4 +1,4 @@
-# The lane-marking detector: a ROS-free OpenCV library (src/detector/{lane_marking_detector,line_fit}.cpp,
+# The lane-marking detector: a ROS-free OpenCV library (src/detector/{lane_marking_detector,line_fit,paint_width}.cpp,
 # plain gtests on cv::Mat), the nodelet dkff_localization/LaneMarkingDetectorNodelet and its standalone node.
 # Included by CMakeLists.txt after include_directories(include ${catkin_INCLUDE_DIRS}).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d imgcodecs)
@@ -6,7 +6,8 @@ include_directories(SYSTEM ${OpenCV_INCLUDE_DIRS})
 
 add_library(${PROJECT_NAME}_detector_core
   ${CMAKE_CURRENT_LIST_DIR}/../src/detector/lane_marking_detector.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/../src/detector/line_fit.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/../src/detector/line_fit.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/../src/detector/paint_width.cpp)
 target_link_libraries(${PROJECT_NAME}_detector_core ${OpenCV_LIBRARIES})
 set_target_properties(${PROJECT_NAME}_detector_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -87,6 +87,9 @@ int main(int argc, char** argv) {
       if (!ps["max_marking_height"].empty()) params.max_marking_height_px = ps["max_marking_height"];
       if (!ps["min_length"].empty()) params.min_length_px = ps["min_length"];
       if (!ps["min_relative_contrast"].empty()) params.min_relative_contrast = ps["min_relative_contrast"];
+      if (!ps["camera_height"].empty()) params.camera_height_m = ps["camera_height"];
+      if (!ps["camera_pitch"].empty()) params.camera_pitch_rad = ps["camera_pitch"];
+      params.validate();
     }
   } catch (const std::exception& e) {
     std::cerr << "detector_benchmark: " << e.what() << "\n";
@@ -100,6 +103,7 @@ int main(int argc, char** argv) {
     csv.precision(10);
   }
   std::vector<double> per_frame_ms;
+  long rejected_width = 0;
   for (std::size_t f = 0; f < images.size(); ++f) {
     const cv::Mat img = cv::imread(images[f], cv::IMREAD_UNCHANGED);
     if (img.empty()) {
@@ -108,11 +112,13 @@ int main(int argc, char** argv) {
     }
     std::vector<dkff_localization::detector::DetectedLine> lines;
     double best = 1e300;
+    dkff_localization::detector::DetectorStats stats;
     for (int r = 0; r < repeat; ++r) {
       const double t0 = threadCpuSeconds();
-      lines = detector.detect(img, cam);
+      lines = detector.detect(img, cam, &stats);
       best = std::min(best, threadCpuSeconds() - t0);
     }
+    rejected_width += stats.rejected_width;
     per_frame_ms.push_back(1e3 * best);
     if (csv.is_open()) {
       for (const auto& l : lines) {
@@ -127,5 +133,6 @@ int main(int argc, char** argv) {
   const double median = sorted[sorted.size() / 2];
   std::printf("frames %zu  CPU per frame [ms]: min %.2f  median %.2f  max %.2f  -> %.0f Hz at the median\n",
               sorted.size(), sorted.front(), median, sorted.back(), 1e3 / median);
+  std::printf("segments rejected by paint width %ld\n", rejected_width);
   return 0;
 }

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "dkff_localization/detector/line_fit.h"
+#include "dkff_localization/detector/paint_width.h"
 
 namespace dkff_localization {
 namespace detector {
@@ -296,6 +297,14 @@ void DetectorParams::validate() const {
   require(std::isfinite(min_endpoint_stddev_px) && min_endpoint_stddev_px >= 0.0, "min_endpoint_stddev_px",
           "must be >= 0");
   require(max_lines >= 1, "max_lines", "must be >= 1");
+  require(std::isfinite(camera_height_m) && camera_height_m >= 0.0, "camera_height_m", "must be >= 0 (0: off)");
+  require(std::isfinite(camera_pitch_rad) && std::abs(camera_pitch_rad) < 1.5, "camera_pitch_rad",
+          "must be in (-1.5, 1.5)");
+  require(std::isfinite(min_paint_width_m) && min_paint_width_m > 0.0, "min_paint_width_m", "must be > 0");
+  require(std::isfinite(max_paint_width_m) && max_paint_width_m >= min_paint_width_m, "max_paint_width_m",
+          "must be >= min_paint_width_m");
+  require(std::isfinite(paint_width_factor) && paint_width_factor >= 1.0, "paint_width_factor", "must be >= 1");
+  require(std::isfinite(paint_width_blur_px) && paint_width_blur_px >= 0.0, "paint_width_blur_px", "must be >= 0");
 }
 
 LaneMarkingDetector::LaneMarkingDetector(const DetectorParams& params) : params_(params) { params_.validate(); }
@@ -305,7 +314,9 @@ void LaneMarkingDetector::roiRows(int rows, int& top, int& bottom) const {
   bottom = std::clamp(static_cast<int>(std::lround(params_.roi_bottom_fraction * rows)), top, rows);
 }
 
-std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, const CameraGeometry& camera) const {
+std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, const CameraGeometry& camera,
+                                                      DetectorStats* stats) const {
+  if (stats) *stats = DetectorStats();
   if (image.empty()) throw DetectorInputError("empty image");
   if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4)) {
     throw DetectorInputError("unsupported image type " + std::to_string(image.type()) +
@@ -383,6 +394,12 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
         piece.rect.assign(rect.begin() + b, rect.begin() + e);
         piece.raw.assign(raw.begin() + b, raw.begin() + e);
         for (int k = b; k < e; ++k) piece.width_px += widths[c][k] / (e - b);
+        const std::size_t mid = piece.raw.size() / 2;
+        if (!paintWidthPlausible(piece.raw[mid], piece.width_px, pass == 1, piece.rect[mid], piece.fit.direction,
+                                 camera, p)) {
+          if (stats && piece.fit.length() >= p.min_length_px) ++stats->rejected_width;
+          continue;
+        }
         pieces.push_back(std::move(piece));
       }
     }

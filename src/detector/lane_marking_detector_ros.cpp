@@ -58,6 +58,13 @@ DetectorNodeParams loadDetectorParams(const XmlRpc::XmlRpcValue& tree, std::vect
   d.min_endpoint_stddev_px = r.getNonNegative("min_endpoint_stddev", d.min_endpoint_stddev_px);
   d.max_lines = r.getInt("max_lines", d.max_lines);
   if (d.max_lines < 1) r.fail("max_lines", "must be >= 1");
+  d.camera_height_m = r.getNonNegative("camera_height", d.camera_height_m);
+  d.camera_pitch_rad = r.getInRange("camera_pitch", d.camera_pitch_rad, -1.5, 1.5);
+  d.min_paint_width_m = r.getPositive("min_paint_width", d.min_paint_width_m);
+  d.max_paint_width_m = r.getPositive("max_paint_width", d.max_paint_width_m);
+  if (d.max_paint_width_m < d.min_paint_width_m) r.fail("max_paint_width", "must be >= min_paint_width [m]");
+  d.paint_width_factor = r.getInRange("paint_width_factor", d.paint_width_factor, 1.0, 100.0);
+  d.paint_width_blur_px = r.getNonNegative("paint_width_blur", d.paint_width_blur_px);
   try {
     d.validate();
   } catch (const std::invalid_argument& e) {
@@ -163,7 +170,9 @@ void LaneMarkingDetectorRos::process(const sensor_msgs::ImageConstPtr& msg) {
   try {
     // mono8 from any colour or 8/16-bit mono encoding; cv_bridge throws for the others and for corrupt sizes.
     grey = cv_bridge::toCvShare(msg, sensor_msgs::image_encodings::MONO8);
-    lines = detector_->detect(grey->image, *camera_);
+    DetectorStats stats;
+    lines = detector_->detect(grey->image, *camera_, &stats);
+    rejected_width_ += stats.rejected_width;
   } catch (const cv_bridge::Exception& e) {
     reject("image (encoding '" + msg->encoding + "') unusable: " + e.what());
     return;
@@ -212,6 +221,7 @@ void LaneMarkingDetectorRos::diagnose(diagnostic_updater::DiagnosticStatusWrappe
   stat.add("frames", frames_);
   stat.add("invalid", invalid_);
   stat.add("lines per frame", frames_ ? static_cast<double>(lines_) / frames_ : 0.0);
+  stat.add("segments rejected by paint width", rejected_width_);
   stat.add("mean CPU per frame [ms]", frames_ ? 1e3 * cpu_s_ / frames_ : 0.0);
   stat.add("max CPU per frame [ms]", 1e3 * max_cpu_s_);
   stat.add("rectified input", params_.rectified);

@@ -11,6 +11,8 @@
 //     chains; a marking seen along the image columns gives one centre per row; a run must also be brighter
 //     than the asphalt on both of its sides (a shadow's edge is a step); runs at a chain's ends narrower than
 //     its fitted width are cut by an end cap and only extend the segment (their centres are biased);
+//     a segment whose run width, projected onto the flat road with the camera's height and pitch, is not that
+//     of paint is dropped (lit asphalt between two shadows);
 //  4. each chain is split recursively into straight pieces (largest deviation > split tolerance), each piece
 //     fitted by total least squares; collinear pieces separated by small gaps are merged and refitted;
 //  5. the covariance of (rho, gamma) is propagated from the lateral uncertainty of the two endpoints, which
@@ -54,6 +56,14 @@ struct DetectorParams {
   /// straight piece may deviate from the marking by up to split_tolerance_px, which n points do not average out
   double min_endpoint_stddev_px = 1.0;
   int max_lines = 64;                 ///< strongest (longest) segments kept
+  // Paint width on a flat road (step 3b): the camera's mounting gives each image point its ground distance, so
+  // a segment's run width in metres; lit asphalt between shadows has paint's profile but not its width.
+  double camera_height_m = 1.4;       ///< [m] optical centre above the road; 0 disables the width test
+  double camera_pitch_rad = 0.05;     ///< [rad] optical axis below the horizontal (positive: looking down)
+  double min_paint_width_m = 0.10;    ///< [m] narrowest painted marking
+  double max_paint_width_m = 0.30;    ///< [m] widest painted marking (stop lines)
+  double paint_width_factor = 2.0;    ///< accepted band [min / factor, max x factor] (slope, pitch error)
+  double paint_width_blur_px = 2.0;   ///< [px] added to both ends of the band (blur, thresholding, pixel steps)
 
   /// Throws std::invalid_argument naming the field when a value makes no sense.
   void validate() const;
@@ -79,13 +89,19 @@ struct DetectedLine {
   int points = 0;           ///< run centres in the fit
 };
 
+/// What one detect() call dropped, for the node's diagnostics.
+struct DetectorStats {
+  int rejected_width = 0;  ///< segments of at least min_length_px whose paint width is outside the band
+};
+
 class LaneMarkingDetector {
  public:
   explicit LaneMarkingDetector(const DetectorParams& params = DetectorParams());
 
   /// Detects the segments in a CV_8UC1 (grey), CV_8UC3 (BGR) or CV_8UC4 (BGRA) image. Throws
-  /// DetectorInputError for an empty image or another type.
-  std::vector<DetectedLine> detect(const cv::Mat& image, const CameraGeometry& camera) const;
+  /// DetectorInputError for an empty image or another type. `stats` (optional) counts what was dropped.
+  std::vector<DetectedLine> detect(const cv::Mat& image, const CameraGeometry& camera,
+                                   DetectorStats* stats = nullptr) const;
 
   /// The detections drawn on the image (BGR): the region of interest and each segment.
   static cv::Mat drawDetections(const cv::Mat& image, const std::vector<DetectedLine>& lines, int roi_top_row,

@@ -54,7 +54,7 @@ class LaneMarkingDetectorRos {
   std::mutex mutex_;
   std::optional<CameraGeometry> camera_;
   sensor_msgs::CameraInfo last_info_;
-  std::uint64_t frames_ = 0, invalid_ = 0, lines_ = 0;
+  std::uint64_t frames_ = 0, invalid_ = 0, lines_ = 0, rejected_width_ = 0;
   double cpu_s_ = 0.0, max_cpu_s_ = 0.0;
   std::string last_problem_;
 };

@@ -144,22 +144,32 @@ def render_frames(scenario, out_dir, frames, spacing_s, width, height, D=None, s
     with open(os.path.join(out_dir, "truth.json"), "w") as fh:
         json.dump({"width": width, "height": height, "frames": truth}, fh)
     write_camera(os.path.join(out_dir, "camera.yml"), K, D, D is not None)
+    # The detector's paint-width test: the camera's height above the road (base_link) and its pitch (down > 0).
+    fs = cv2.FileStorage(os.path.join(out_dir, "detector.yml"), cv2.FILE_STORAGE_WRITE)
+    fs.write("camera_height", float(cam.mount.t[2]))
+    fs.write("camera_pitch", float(np.arcsin(-cam.mount.R[2, 0])))
+    fs.release()
     return files
 
 
 def run_detector(binary, out_dir, files, repeat=3):
-    """CPU per frame (min, median, max) [ms] and the detections per frame: [[(q0, q1), ...], ...]."""
+    """CPU per frame (min, median, max) [ms], the detections per frame: [[(q0, q1), ...], ...], and the segments
+    the paint-width test dropped."""
     csv = os.path.join(out_dir, "detections.csv")
+    params = os.path.join(out_dir, "detector.yml")
     out = subprocess.run([binary, "--camera", os.path.join(out_dir, "camera.yml"), "--repeat", str(repeat),
-                          "--csv", csv] + files, check=True, capture_output=True, text=True).stdout
+                          "--csv", csv] + (["--params", params] if os.path.exists(params) else []) + files,
+                         check=True, capture_output=True, text=True).stdout
     m = re.search(r"min ([\d.]+)\s+median ([\d.]+)\s+max ([\d.]+)", out)
     cpu = tuple(float(x) for x in m.groups())
+    w = re.search(r"rejected by paint width (\d+)", out)
+    rejected = int(w.group(1)) if w else 0
     dets = [[] for _ in files]
     data = np.atleast_2d(np.loadtxt(csv, delimiter=",", skiprows=1)) if os.path.getsize(csv) > 60 else np.zeros((0, 10))
     for row in data:
         if row.size:
             dets[int(row[0])].append((row[3:5].copy(), row[5:7].copy()))
-    return cpu, dets
+    return cpu, dets, rejected
 
 
 def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, height=720, D=None, seed=1,
@@ -167,7 +177,7 @@ def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, he
     files = render_frames(scenario, out_dir, frames, spacing_s, width, height, D=D, seed=seed, start_s=start_s)
     with open(os.path.join(out_dir, "truth.json")) as fh:
         truth = json.load(fh)["frames"]
-    cpu, dets = run_detector(binary, out_dir, files)
+    cpu, dets, rejected = run_detector(binary, out_dir, files)
     tot = np.zeros(4, int)
     lateral, endpoint = [], []
     for tr, dt in zip(truth, dets):
@@ -175,8 +185,8 @@ def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, he
         tot += (c, r, n, f)
         lateral += lat
         endpoint += end
-    return {"frames": frames, "cpu_ms": cpu, "truth": int(tot[0]), "recalled": int(tot[1]),
-            "detections": int(tot[2]), "false": int(tot[3]),
+    return {"frames": frames, "cpu_ms": cpu, "rejected_width": rejected, "truth": int(tot[0]),
+            "recalled": int(tot[1]), "detections": int(tot[2]), "false": int(tot[3]),
             "recall": tot[1] / max(tot[0], 1), "false_rate": tot[3] / max(tot[2], 1),
             "lateral_px": (float(np.median(lateral)) if lateral else float("nan"),
                            float(np.percentile(lateral, 95)) if lateral else float("nan")),
