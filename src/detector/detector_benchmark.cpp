@@ -89,6 +89,10 @@ int main(int argc, char** argv) {
       if (!ps["min_relative_contrast"].empty()) params.min_relative_contrast = ps["min_relative_contrast"];
       if (!ps["camera_height"].empty()) params.camera_height_m = ps["camera_height"];
       if (!ps["camera_pitch"].empty()) params.camera_pitch_rad = ps["camera_pitch"];
+      if (!ps["min_paint_width"].empty()) params.min_paint_width_m = ps["min_paint_width"];
+      if (!ps["max_paint_width"].empty()) params.max_paint_width_m = ps["max_paint_width"];
+      if (!ps["paint_width_factor"].empty()) params.paint_width_factor = ps["paint_width_factor"];
+      if (!ps["paint_width_blur"].empty()) params.paint_width_blur_px = ps["paint_width_blur"];
       params.validate();
     }
   } catch (const std::exception& e) {

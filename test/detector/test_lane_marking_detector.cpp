@@ -14,6 +14,7 @@ using dkff_localization::detector::CameraGeometry;
 using dkff_localization::detector::DetectedLine;
 using dkff_localization::detector::DetectorInputError;
 using dkff_localization::detector::DetectorParams;
+using dkff_localization::detector::DetectorStats;
 using dkff_localization::detector::hesseFromPoints;
 using dkff_localization::detector::LaneMarkingDetector;
 
@@ -140,10 +141,13 @@ TEST(LaneMarkingDetector, ObliquelyCutDashIsOneLineEndingAtItsCaps) {
 
 // Asphalt lit between a thin dark line (2 px: a crack, a distant shadow's rim) and a shadow: brighter than the
 // darkest level within the vertical element on both sides, as a stop line is, but beyond the thin line lies the
-// same lit asphalt: no marking. A stop line in the same light is still found.
+// same lit asphalt: no marking. A stop line in the same light is still found. (The both-sides test alone: the
+// paint-width test is off, the 6 px stop line at row 268 of this camera would be 1.5 m deep on the road.)
 TEST(LaneMarkingDetector, LitAsphaltBesideAThinDarkLineIsNoMarking) {
   const CameraGeometry cam = pinhole();
-  LaneMarkingDetector det;
+  DetectorParams params;
+  params.camera_height_m = 0.0;
+  LaneMarkingDetector det(params);
   for (int seed = 1; seed <= 3; ++seed) {
     cv::Mat img = asphalt(seed);
     cv::Mat shade(img.size(), CV_32F, cv::Scalar(1.0f));
@@ -159,6 +163,74 @@ TEST(LaneMarkingDetector, LitAsphaltBesideAThinDarkLineIsNoMarking) {
     EXPECT_EQ(lines.size(), 1u) << "seed " << seed;
     ASSERT_NE(closest(lines, {150.0, 270.0}, {500.0, 266.0}, cam, drho, dgamma), nullptr);
     EXPECT_LT(std::abs(drho), 1.0) << "seed " << seed;
+  }
+}
+
+/// A rectangle on a flat road (x lateral, z forward, [m]) drawn into the image of a camera `height` above the
+/// road and pitched down by `pitch` (pinhole(): f 500 px); a pinhole maps it to a quadrilateral.
+void paintOnRoad(cv::Mat& img, double x0, double x1, double z0, double z1, double height, double pitch, int grey,
+                 cv::Point2d* near_mid = nullptr, cv::Point2d* far_mid = nullptr) {
+  const CameraGeometry cam = pinhole();
+  auto project = [&](double x, double z) {
+    const double y = height * std::cos(pitch) - z * std::sin(pitch);  // level frame -> camera frame (y down)
+    const double zc = height * std::sin(pitch) + z * std::cos(pitch);
+    return cv::Point2d(cam.P(0, 2) + cam.P(0, 0) * x / zc, cam.P(1, 2) + cam.P(1, 1) * y / zc);
+  };
+  std::vector<cv::Point> quad;
+  for (const auto& q : {project(x0, z0), project(x1, z0), project(x1, z1), project(x0, z1)}) {
+    quad.emplace_back(cvRound(q.x * 16), cvRound(q.y * 16));
+  }
+  cv::fillConvexPoly(img, quad, cv::Scalar(grey), cv::LINE_AA, 4);
+  if (near_mid) *near_mid = 0.5 * (project(x0, z0) + project(x1, z0));
+  if (far_mid) *far_mid = 0.5 * (project(x0, z1) + project(x1, z1));
+}
+
+// A bright strip with paint's contrast but 4x the widest paint's width (0.3 m) at its rows, as lit asphalt between
+// two shadows, is no marking; paint 0.12 and 0.3 m wide there is one. Along the road (row pass: the width is
+// lateral, f w / depth px) and across it (column pass: foreshortened, f w height / depth^2 px). Without the
+// camera's height the width test is off and the wide strip is found: it is the width test that drops it.
+TEST(LaneMarkingDetector, StripFourTimesPaintsWidthIsNoMarking) {
+  const CameraGeometry cam = pinhole();
+  DetectorParams p;
+  p.camera_height_m = 1.4;
+  p.camera_pitch_rad = 0.05;
+  LaneMarkingDetector det(p);
+  p.camera_height_m = 0.0;
+  LaneMarkingDetector no_width_test(p);
+  struct Case {
+    double width_m;
+    bool along;  ///< along the road (a lane line, 14-28 m ahead), else across it (a stop line 6 m ahead)
+    bool paint;
+  };
+  for (const Case& c : {Case{0.12, true, true}, Case{0.30, true, true}, Case{1.20, true, false},
+                        Case{0.30, false, true}, Case{1.20, false, false}}) {
+    for (int seed = 1; seed <= 3; ++seed) {
+      cv::Mat img = asphalt(seed);
+      cv::Point2d a, b;
+      if (c.along) {
+        paintOnRoad(img, 1.2 - 0.5 * c.width_m, 1.2 + 0.5 * c.width_m, 14.0, 28.0, 1.4, 0.05, 170, &a, &b);
+      } else {
+        paintOnRoad(img, -1.5, 1.5, 6.0, 6.0 + c.width_m, 1.4, 0.05, 170);
+      }
+      cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+      DetectorStats stats;
+      const auto lines = det.detect(img, cam, &stats);
+      const std::string what = std::string(c.along ? "along" : "across") + " the road, " +
+                               std::to_string(c.width_m) + " m wide, seed " + std::to_string(seed);
+      EXPECT_FALSE(no_width_test.detect(img, cam).empty()) << what << " without the width test";
+      if (c.paint) {
+        EXPECT_EQ(lines.size(), 1u) << what;
+        EXPECT_EQ(stats.rejected_width, 0) << what;
+        if (c.along && lines.size() == 1u) {
+          double drho = 0, dgamma = 0;
+          ASSERT_NE(closest(lines, a, b, cam, drho, dgamma), nullptr);
+          EXPECT_LT(std::abs(drho), 1.0) << what;
+        }
+      } else {
+        EXPECT_TRUE(lines.empty()) << what;
+        EXPECT_GE(stats.rejected_width, 1) << what;
+      }
+    }
   }
 }
 
