@@ -289,6 +289,22 @@ TEST(LaneMarkingDetector, InvalidParametersAreRefusedByName) {
   p = DetectorParams();
   p.max_marking_width_px = 1;
   EXPECT_THROW(LaneMarkingDetector{p}, std::invalid_argument);
+  p = DetectorParams();
+  p.max_paint_width_m = 0.05;  // below min_paint_width_m
+  try {
+    LaneMarkingDetector det(p);
+    FAIL() << "accepted max_paint_width_m < min_paint_width_m";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_paint_width_m"), std::string::npos);
+  }
+  for (auto bad : {+[](DetectorParams& q) { q.camera_height_m = -1.0; },
+                   +[](DetectorParams& q) { q.camera_pitch_rad = std::nan(""); },
+                   +[](DetectorParams& q) { q.paint_width_factor = 0.5; },
+                   +[](DetectorParams& q) { q.paint_width_blur_px = -1.0; }}) {
+    p = DetectorParams();
+    bad(p);
+    EXPECT_THROW(LaneMarkingDetector{p}, std::invalid_argument);
+  }
 }
 
 TEST(LaneMarkingDetector, RawImagesAreRectifiedBeforeTheFit) {
