@@ -122,8 +122,10 @@ def write_camera(path, K, D, rectify):
     fs.release()
 
 
-def render_frames(scenario, out_dir, frames, spacing_s, width, height, D=None, seed=1, start_s=2.0):
-    """Renders `frames` images every `spacing_s` s of the drive; writes PNGs, truth.json, camera.yml."""
+def render_frames(scenario, out_dir, frames, spacing_s, width, height, D=None, seed=1, start_s=2.0,
+                  detector_params=None):
+    """Renders `frames` images every `spacing_s` s of the drive; writes PNGs, truth.json, camera.yml and the
+    detector's parameters detector.yml (the camera's mounting, then `detector_params` {key: number})."""
     from dkff_localization.sim.render import CameraRenderer
     from dkff_localization.sim.sensors import base_pose
     os.makedirs(out_dir, exist_ok=True)
@@ -146,8 +148,10 @@ def render_frames(scenario, out_dir, frames, spacing_s, width, height, D=None, s
     write_camera(os.path.join(out_dir, "camera.yml"), K, D, D is not None)
     # The detector's paint-width test: the camera's height above the road (base_link) and its pitch (down > 0).
     fs = cv2.FileStorage(os.path.join(out_dir, "detector.yml"), cv2.FILE_STORAGE_WRITE)
-    fs.write("camera_height", float(cam.mount.t[2]))
-    fs.write("camera_pitch", float(np.arcsin(-cam.mount.R[2, 0])))
+    params = {"camera_height": float(cam.mount.t[2]), "camera_pitch": float(np.arcsin(-cam.mount.R[2, 0]))}
+    params.update(detector_params or {})
+    for key, value in params.items():
+        fs.write(key, float(value))
     fs.release()
     return files
 
@@ -173,8 +177,9 @@ def run_detector(binary, out_dir, files, repeat=3):
 
 
 def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, height=720, D=None, seed=1,
-             start_s=2.0):
-    files = render_frames(scenario, out_dir, frames, spacing_s, width, height, D=D, seed=seed, start_s=start_s)
+             start_s=2.0, detector_params=None):
+    files = render_frames(scenario, out_dir, frames, spacing_s, width, height, D=D, seed=seed, start_s=start_s,
+                          detector_params=detector_params)
     with open(os.path.join(out_dir, "truth.json")) as fh:
         truth = json.load(fh)["frames"]
     cpu, dets, rejected = run_detector(binary, out_dir, files)
