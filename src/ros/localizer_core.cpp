@@ -166,9 +166,15 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     warn(slot, WarnKind::kNoCandidate, std::to_string(c.no_candidate_items) + " detection(s) without a map "
          "element in range (max_range, polyline_types) at the estimate: not fused", now_s);
   }
-  if (c.measurements.empty()) return;
   // The fixed time offset applies before ordering: the measurement describes the vehicle at stamp + offset.
   const double t_s = c.stamp_s + slot.params.time_offset_s;
+  if (c.measurements.empty()) {
+    // A valid message with nothing to fuse (no landmark in view) still shows that the input has reached its
+    // stamp: without it the fusion would wait the watermark's patience for this input (0.5 s of prediction
+    // in every stretch without landmarks).
+    if (wait_for_inputs_ && c.stamp_s > 0.0) watermark_.received(input, t_s, steadySeconds());
+    return;
+  }
   if (!initialized() && params_.initialization.mode == "pose") maybeInitializeAtPose(t_s);
   if (auto w = yawRateOf(slot.params, c.measurements.front()); w && initialized()) {
     for (auto& other : inputs_) {

@@ -116,6 +116,38 @@ TEST(WaitForInputs, SkewedDeliveryGivesTheInOrderEstimate) {
   EXPECT_GT(eager.odom_late, 0u);
 }
 
+// A camera that sees no landmark sends empty arrays: each still shows how far that input has reached, so the
+// fusion follows the odometry instead of waiting the watermark's patience (0.5 s of wall time) for the camera.
+// Before, an empty array did not count: nothing was fused while the camera kept sending empty arrays.
+TEST(WaitForInputs, EmptyDetectionArraysDoNotHoldTheFusionBack) {
+  XmlRpc::XmlRpcValue tree;
+  tree["model"] = "3d";
+  tree["initialization"]["mode"] = "pose";
+  tree["inputs"].setSize(2);
+  tree["inputs"][0]["name"] = "odom";
+  tree["inputs"][0]["type"] = "odometry";
+  tree["inputs"][0]["topic"] = "wheel/odom";
+  tree["inputs"][1]["name"] = "camera";
+  tree["inputs"][1]["type"] = "camera_points";
+  tree["inputs"][1]["topic"] = "camera/landmarks";
+  tree["inputs"][1]["camera_info_topic"] = "camera/camera_info";
+  LocalizerCore core(loadLocalizerParams(tree, nullptr), std::make_shared<tf2::BufferCore>());
+  core.setWaitForInputs(true);
+  for (int k = 0; k < 100; ++k) {  // 2 s of 50 Hz odometry and 10 Hz empty camera arrays, in far less wall time
+    const double t_s = 1.0 + 0.02 * k;
+    core.addOdometry(0, odomAt(t_s), t_s);
+    if (k % 5 == 0) {
+      ImagePointArray empty;
+      empty.header.stamp.fromSec(t_s);
+      empty.header.frame_id = "camera";
+      core.addCameraPoints(1, empty, t_s);
+    }
+    core.update(t_s);
+  }
+  // Fused up to half a camera period after the newest empty array (2.8 s + 0.05 s): the odometry up to there.
+  EXPECT_GE(core.filterStats(0).used, 90u);
+}
+
 }  // namespace
 }  // namespace dkff_localization
 
