@@ -1,11 +1,15 @@
 // LocalizerCore: the wait while the heading is lost (docs/ROBUSTNESS.md, multi-host link cut). After seconds
-// without any input the prediction's yaw stddev grows without bound (18 rad after 10 s of the demo drive): the
-// covariance then says nothing a linearized update can use. The position's uncertainty is almost entirely
-// that of the heading, so the first GPS fix (through the predicted position-yaw correlation) or map feature
-// collapses the yaw variance around the predicted, wrong heading, and the estimate drives off confidently.
-// Only direct heading or pose measurements are fused then; the rest waits (its yaw rates still feed the
-// track) for a re-initialization from the GPS track driven since, and the output is the prediction meanwhile.
+// without any input the prediction's yaw stddev grows far beyond what a linearized update can use (18 rad after
+// 10 s of the demo drive; a car's real heading after 10 s unobserved is unknown to a radian or more too). The
+// position's uncertainty is then almost entirely that of the heading, so the first GPS fix (through the
+// predicted position-yaw correlation) or map feature collapses the yaw variance around the predicted, wrong
+// heading, and the estimate drives off confidently. A direct heading measurement then re-initializes the
+// heading; the rest waits (its yaw rates still feed the track) for a re-initialization from the GPS track driven since, which
+// needs only as much track as the heading's accuracy asks (reinitializer.cpp); the output is the prediction
+// meanwhile.
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 
 #include "dkff_localization/ros/localizer_core.h"
@@ -13,21 +17,71 @@
 namespace dkff_localization {
 
 namespace {
-/// Every model but a direct heading or pose measurement depends on the heading: GPS position through the
-/// prediction's position-yaw correlation, the map features and the road height through the position, and
-/// odometry, steering and the IMU through the map-frame velocity of the state (paper eq 5), whose direction
-/// is the stale one from before the outage (body-frame speeds then pin the yaw to it).
-/// An IMU that fuses its orientation's yaw measures the heading directly, like a dual-antenna GNSS heading.
 /// [s] the shortest silence after which a yaw stddev over the limit counts as a lost heading.
 constexpr double kMinSilenceForHeadingLoss_s = 0.5;
 
-bool dependsOnHeading(const InputParams& p) {
-  if (p.type == InputType::kImu && p.use_orientation_yaw) return false;
-  return p.type != InputType::kPose && p.type != InputType::kGnssHeading;
+/// The row of a measurement that measures the heading directly (a pose, a dual-antenna GNSS heading, an IMU
+/// orientation's yaw), or -1, asked of its own model at the predicted state x: the row that turns one to one
+/// with the heading when the yaw and the map-frame velocity turn together (as the prediction turns them, paper
+/// eq 5). Every other measurement waits, the body-frame ones too: odometry speeds and IMU yaw rates fused right
+/// after a 10 s silence collapsed the 17.6 rad yaw stddev to 0.006-0.04 rad at a heading 1.2-2.1 rad wrong
+/// (scripts/link_cut_replay, docs/ROBUSTNESS.md), although a body-frame h is unchanged by that turn: the
+/// linearization at such a covariance does not hold.
+int headingRow(const core::Measurement& m, const core::Vector& x, const core::StateIndex& idx) {
+  if (m.candidates.size() != 1) return -1;  // associated by the position
+  const core::MeasurementModel& model = *m.candidates.front();
+  core::Vector h0, h, r;
+  core::Matrix H;
+  if (!model.evaluate(x, idx, h0, H) || !h0.allFinite()) return -1;
+  std::uint32_t rows = ~0u;  // the rows that follow both turns (two: one proportional to the yaw by chance is not)
+  for (const double turn_rad : {0.3, -0.7}) {
+    core::Vector xs = x;
+    xs(idx.yaw) = core::wrapAngle(x(idx.yaw) + turn_rad);
+    const double c = std::cos(turn_rad), s = std::sin(turn_rad);
+    xs(idx.vx) = c * x(idx.vx) - s * x(idx.vy);
+    xs(idx.vy) = s * x(idx.vx) + c * x(idx.vy);
+    if (!model.evaluate(xs, idx, h, H)) return -1;
+    model.residualInto(h, h0, r);
+    std::uint32_t follows = 0;
+    for (int i = 0; i < r.size() && i < 32; ++i) {
+      if (std::abs(std::abs(r(i)) - std::abs(turn_rad)) < 1e-9) follows |= 1u << i;
+    }
+    rows &= follows;
+  }
+  for (int i = 0; i < 32; ++i) {
+    if (rows & (1u << i)) return i;
+  }
+  return -1;
+}
+
+/// The predicted state (x, P at stamp_s) with the heading of a direct heading measurement m (row `row`): the
+/// yaw moved by the measurement's innovation with its variance, the velocity turned with it, and P reduced to
+/// its diagonal. A linear update would go through the prediction's position-yaw correlation, meaningless at a
+/// lost heading: it moved the position tens of metres with a tight covariance
+/// (ReliabilityTest.ADirectHeadingMeasurementReinitializesTheLostHeading). The marginals are what is known.
+InitialState withMeasuredHeading(double stamp_s, const core::Vector& x, const core::Matrix& P,
+                                 const core::StateIndex& idx, const core::Measurement& m, int row) {
+  const core::MeasurementModel& model = *m.candidates.front();
+  core::Vector h, r;
+  core::Matrix H;
+  model.evaluate(x, idx, h, H);
+  model.residualInto(m.z, h, r);
+  const double turn_rad = r(row);
+  InitialState s;
+  s.stamp_s = stamp_s;
+  s.x = x.head(idx.size);
+  s.P = P.topLeftCorner(idx.size, idx.size).diagonal().asDiagonal();
+  s.x(idx.yaw) = core::wrapAngle(x(idx.yaw) + turn_rad);
+  const double c = std::cos(turn_rad), sn = std::sin(turn_rad);
+  s.x(idx.vx) = c * x(idx.vx) - sn * x(idx.vy);
+  s.x(idx.vy) = sn * x(idx.vx) + c * x(idx.vy);
+  s.P(idx.vx, idx.vx) = s.P(idx.vy, idx.vy) = 0.5 * (P(idx.vx, idx.vx) + P(idx.vy, idx.vy));  // turned
+  s.P(idx.yaw, idx.yaw) = m.R(row, row);
+  return s;
 }
 }  // namespace
 
-bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, double t_s, double now_s) {
+bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double t_s, double now_s) {
   const double max_yaw_stddev_rad = params_.robustness.max_heading_stddev_rad;
   if (max_yaw_stddev_rad <= 0.0) return false;
   // The prediction from the filter time is the real uncertainty only when nothing received is still queued
@@ -55,7 +109,19 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, d
       << "re-initialization from the GPS track";
     log(LogLevel::kError, s.str());
   }
-  if (!dependsOnHeading(slot.params)) return false;
+  // A direct heading measurement re-initializes the heading (withMeasuredHeading); the rest of its message is
+  // fused after it. Everything else waits.
+  for (auto it = c.measurements.begin(); it != c.measurements.end(); ++it) {
+    const int row = headingRow(*it, x, stateIndex());
+    if (row < 0) continue;
+    InitialState s = withMeasuredHeading(std::max(t_s, dkff_->time()), x, P, stateIndex(), *it, row);
+    c.measurements.erase(it);
+    std::ostringstream why;
+    why << "the heading was lost (yaw stddev above " << max_yaw_stddev_rad << " rad since t = "
+        << *heading_lost_since_s_ << " s); heading from its measurement, the rest from the prediction";
+    reinitialize(slot, s, why.str(), now_s, "from a heading measurement (re-initialization)");
+    return c.measurements.empty();
+  }
   if (slot.reinit) {
     std::string problem;
     if (auto s = slot.reinit->trackSince(*heading_lost_since_s_, &problem)) {
@@ -66,7 +132,8 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, const Conversion& c, d
       return true;  // this fix ended the track: it is not fused a second time
     }
   }
-  slot.stats.waiting += c.measurements.size();
+  const std::size_t held = c.measurements.size();
+  slot.stats.waiting += held;
   std::ostringstream why;
   why << "waiting for the heading: yaw stddev " << yaw_stddev_rad << " rad > robustness.max_heading_stddev ("
       << (slot.reinit ? "re-initialization from this input's track" : "GPS re-initialization or a pose request")

@@ -76,7 +76,8 @@ std::optional<InitialState> Initializer::addGpsFix(double stamp_s, const GpsFixI
   fixes_.push_back({stamp_s, fix});
   while (fixes_.size() > 1 && stamp_s - fixes_.front().stamp_s > params_.max_heading_time_s) fixes_.pop_front();
   const double distance = (fix.antenna_map_m - fixes_.front().fix.antenna_map_m).head<2>().norm();
-  if (distance < params_.heading_distance_m || fixes_.size() < 3) return std::nullopt;
+  const bool short_track = distance < params_.heading_distance_m;
+  if (fixes_.size() < 3 || (short_track && !(shorter_track_heading_stddev_rad_ > 0.0))) return std::nullopt;
 
   // Least-squares line p(t) = p_mean + v (t - t_mean) through the fixes.
   double t_mean = 0.0;
@@ -139,6 +140,10 @@ std::optional<InitialState> Initializer::addGpsFix(double stamp_s, const GpsFixI
   const double var_yaw_fit = across.dot(cov_v * across) / std::max(speed_h * speed_h, 1e-6);
   const double turn_sigma = rate_count > 0 ? 0.2 * std::abs(turn_rad) + 0.01 : 0.3;
   s.P(idx_.yaw, idx_.yaw) = std::max(var_yaw_fit + turn_sigma * turn_sigma, 1e-4);
+  // A short track is enough once the heading is known as well as asked (the fit's heading stddev is that of
+  // the fixes' noise over the track's length and duration: sigma_v / v with sigma_v^2 = sigma^2 / stt).
+  const double accept_rad = shorter_track_heading_stddev_rad_;
+  if (short_track && !(s.P(idx_.yaw, idx_.yaw) <= accept_rad * accept_rad)) return std::nullopt;
   // The velocity is known from the fit (four times its variance, for the unmodelled curvature of the track).
   const Eigen::Matrix2d cov_v_state = 4.0 * cov_v + 0.25 * Eigen::Matrix2d::Identity();
   s.P(idx_.vx, idx_.vx) = cov_v_state(0, 0);

@@ -144,13 +144,14 @@ void LocalizerCore::checkReinitialization(double now_s) {
   }
 }
 
-void LocalizerCore::reinitialize(InputSlot& slot, InitialState s, const std::string& why, double now_s) {
+void LocalizerCore::reinitialize(InputSlot& slot, InitialState s, const std::string& why, double now_s,
+                                 const std::string& how) {
   applyRoadSurface(s);
   ++reinitializations_, ++slot.stats.reinitializations;
   last_reinitialization_s_ = now_s;
   log(LogLevel::kError, "re-initializing from input '" + slot.params.name + "': " + why);
   dkff_->reset();  // also the exclusion monitors: the new estimate starts with every input admitted
-  initialize(s, "from the GPS track (re-initialization)");
+  initialize(s, how);
   heading_lost_since_s_.reset();
   for (auto& other : inputs_) {
     if (other.reinit) other.reinit->reset();

@@ -74,13 +74,18 @@ std::optional<InitialState> Reinitializer::fromTrack(double since_s, std::string
   while (first > oldest && (fixes_[first - 1].fix.antenna_map_m - last).head<2>().norm() < params_.heading_distance_m) {
     --first;
   }
-  if (first == oldest) return std::nullopt;
-  --first;
+  // Shorter than heading_distance: the whole track since since_s, accepted when its heading is already known
+  // to the initial yaw stddev (initialization.yaw_stddev) after a lost heading, where every metre costs time.
+  // A re-initialization from an older estimate (check(), since_s = -inf) waited 8 s anyway: the full length.
+  const bool short_track = first == oldest;
+  if (short_track && !std::isfinite(since_s)) return std::nullopt;
+  if (!short_track) --first;
   if (fixes_.size() - first < 3) return std::nullopt;
 
   // Self-consistency: every fix close to the chord of the track (up to a curve's sagitta and its noise).
   const core::Vector2 a = fixes_[first].fix.antenna_map_m.head<2>(), b = last.head<2>();
   const double length_m = (b - a).norm();
+  if (!(length_m > 0.0)) return std::nullopt;  // standing: no heading in the track
   const core::Vector2 along = (b - a) / length_m;
   const double sagitta_m = length_m * length_m / (8.0 * kMinCurveRadiusM);
   for (std::size_t i = first; i < fixes_.size(); ++i) {
@@ -93,6 +98,7 @@ std::optional<InitialState> Reinitializer::fromTrack(double since_s, std::string
     }
   }
   Initializer init(params_, idx_);
+  if (short_track) init.acceptShorterTrack(params_.yaw_stddev_rad);
   for (const auto& w : yaw_rates_) init.addYawRate(w.first, w.second);
   std::optional<InitialState> s;
   for (std::size_t i = first; i < fixes_.size(); ++i) {

@@ -113,11 +113,13 @@ class ReliabilityTest : public ::testing::Test {
     o.twist.covariance[0] = o.twist.covariance[35] = 0.01;
     return o;
   }
-  static sensor_msgs::Imu imu(double t_s, const Vehicle& v, const std::string& frame = "imu") {
+  sensor_msgs::Imu imu(double t_s, const Vehicle& v, const std::string& frame = "imu") const {
     sensor_msgs::Imu m;
     m.header.stamp.fromSec(t_s);
     m.header.frame_id = frame;
+    m.orientation.z = std::sin(v.yaw / 2), m.orientation.w = std::cos(v.yaw / 2);
     m.orientation_covariance[0] = -1.0;
+    if (imu_orientation_) m.orientation_covariance = {1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4};
     m.angular_velocity.z = v.w;
     m.angular_velocity_covariance = {1e-5, 0, 0, 0, 1e-5, 0, 0, 0, 1e-5};
     m.linear_acceleration.z = 9.80665;
@@ -185,6 +187,7 @@ class ReliabilityTest : public ::testing::Test {
   std::unique_ptr<LocalizerCore> core_;
   std::vector<geometry_msgs::Point> landmarks_;
   std::string log_, errors_;
+  bool imu_orientation_ = false;  ///< the IMU messages carry the true orientation
 };
 
 // Bug 1: after 10 s of total silence the position stddev is tens of metres; landmarks associated by nearest
@@ -256,9 +259,50 @@ TEST_F(ReliabilityTest, AfterATotalOutageWithATurnTheLostHeadingIsReinitializedF
     EXPECT_LT(e, 1.0);
     EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
     EXPECT_GT(core_->inputStats(0).waiting, 0u);  // the fixes before the track was long enough waited
+    // The track needed only the heading's accuracy (initialization.yaw_stddev 0.1 rad from 0.3 m fixes at
+    // 6 m/s: 6 fixes, 3 m), not heading_distance (15 m: 25 fixes).
+    EXPECT_LT(core_->inputStats(0).waiting, 12u);
     EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
     EXPECT_GT(core_->filterStats(0).used, 200u) << log_;  // GPS fused again after the re-initialization
   }
+}
+
+// A direct heading measurement (here an IMU fusing its orientation's yaw; heading_loss.cpp asks the model, not
+// the input type) re-initializes a lost heading at once, without a GPS track; the position keeps its predicted
+// stddev (no linear update through the meaningless position-yaw correlation: fused, the yaw moved the position
+// tens of metres with a tight covariance, 402 of 1000 samples more than 3 sigma + 0.5 m off, until the GPS
+// re-initialization 8 s later) and GPS brings it back.
+TEST_F(ReliabilityTest, ADirectHeadingMeasurementReinitializesTheLostHeading) {
+  tree_["inputs"].setSize(3);  // GPS, odometry, IMU with its orientation
+  tree_["inputs"][2]["use_orientation_yaw"] = true;
+  imu_orientation_ = true;
+  Vehicle truth = start(30.0, false);
+  truth.v = 6.0, truth.w = 0.15;
+  for (double t = 30.0; t < 40.0; t += 0.02) truth.step(0.02), core_->update(t);
+  core::Vector x;
+  core::Matrix P;
+  ASSERT_TRUE(core_->estimate(40.0, x, P));
+  ASSERT_GT(std::sqrt(P(core_->stateIndex().yaw, core_->stateIndex().yaw)), 1.0);
+  truth.w = 0.0;
+  drive(truth, 40.0, 40.02, false, false);  // one IMU and one odometry message, no GPS
+  EXPECT_EQ(core_->inputStats(2).reinitializations, 1u) << log_;
+  EXPECT_EQ(core_->inputStats(1).waiting, 1u) << log_;  // the odometry before it waited, not the later ones
+  ASSERT_TRUE(core_->estimate(40.02, x, P));
+  EXPECT_LT(std::abs(core::wrapAngle(x(core_->stateIndex().yaw) - truth.yaw)), 0.05);
+  EXPECT_LT(std::sqrt(P(core_->stateIndex().yaw, core_->stateIndex().yaw)), 0.05);
+  double e = 0.0, sd = 0.0;
+  error(40.02, truth, e, sd);
+  EXPECT_GT(sd, 10.0);  // the position is as unknown as before
+  int confidently_wrong = 0;
+  drive(truth, 40.02, 60.0, true, false, [&](double t) {
+    error(t, truth, e, sd);
+    if (e > 3.0 * sd + 0.5) ++confidently_wrong;
+  });
+  EXPECT_EQ(confidently_wrong, 0) << log_;
+  EXPECT_LT(e, 1.0);
+  EXPECT_EQ(core_->inputStats(0).reinitializations, 0u) << log_;  // no GPS track was needed
+  EXPECT_EQ(core_->inputStats(1).waiting, 1u) << log_;
+  EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
 }
 
 // Bug 2: a pose stamped far in the future held every later measurement back as late; one from long ago

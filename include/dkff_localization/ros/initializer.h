@@ -34,6 +34,10 @@ class Initializer {
   /// addYawRate() carry to its end (a curve would otherwise bias the start heading).
   std::optional<InitialState> addGpsFix(double stamp_s, const GpsFixInMap& fix);
 
+  /// Also accept a track shorter than heading_distance once its line fit gives the heading to this stddev
+  /// [rad] (0 = never): the re-initialization after a lost heading, where every metre driven is waited for.
+  void acceptShorterTrack(double heading_stddev_rad) { shorter_track_heading_stddev_rad_ = heading_stddev_rad; }
+
   /// A yaw rate [rad/s] measured at stamp_s before initialization (odometry, IMU).
   void addYawRate(double stamp_s, double yaw_rate_radps);
 
@@ -67,6 +71,7 @@ class Initializer {
   std::deque<Fix> fixes_;
   std::deque<std::pair<double, double>> yaw_rates_;  ///< (stamp [s], yaw rate [rad/s])
   std::optional<std::pair<double, double>> imu_attitude_;  ///< yaw, alpha [rad]
+  double shorter_track_heading_stddev_rad_ = 0.0;
 };
 
 }  // namespace dkff_localization

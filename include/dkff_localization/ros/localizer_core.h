@@ -159,12 +159,13 @@ class LocalizerCore {
   void holdUnassociable(InputSlot& slot, Conversion& c, double t_s, double now_s);
   /// Re-initializes from a GPS track when the estimate has stayed inconsistent with it (reinitializer.h).
   void checkReinitialization(double now_s);
-  /// True when c must not be fused because the heading is lost at t_s (robustness.max_heading_stddev) and
-  /// c's model depends on it; a GPS fix then re-initializes from the track since the loss once it can
-  /// (src/ros/heading_loss.cpp).
-  bool holdWhileHeadingLost(InputSlot& slot, const Conversion& c, double t_s, double now_s);
+  /// True when c must not be fused because the heading is lost at t_s (robustness.max_heading_stddev): it
+  /// waits (counted), or a GPS fix re-initializes from the track since the loss once it can; a direct heading
+  /// measurement in c re-initializes the heading and the rest of c is fused (src/ros/heading_loss.cpp).
+  bool holdWhileHeadingLost(InputSlot& slot, Conversion& c, double t_s, double now_s);
   /// Resets the filter and starts it again at s, an ERROR naming the input and why (re-initialization).
-  void reinitialize(InputSlot& slot, InitialState s, const std::string& why, double now_s);
+  void reinitialize(InputSlot& slot, InitialState s, const std::string& why, double now_s,
+                    const std::string& how = "from the GPS track (re-initialization)");
   /// Converts now or, when a transform is missing, keeps a copy and retries at the next update().
   template <class Msg, class Fn>
   void submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert);

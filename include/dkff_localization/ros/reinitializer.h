@@ -32,7 +32,8 @@ class Reinitializer {
                                     std::string* why);
 
   /// The state from the newest track made of fixes stamped since_s or later (the heading was lost at since_s:
-  /// older fixes belong to the track before it), if it is heading_distance long and self-consistent.
+  /// older fixes belong to the track before it), if it is self-consistent and heading_distance long or, when
+  /// shorter, its line fit already gives the heading to initialization.yaw_stddev.
   std::optional<InitialState> trackSince(double since_s, std::string* problem) const {
     return fromTrack(since_s, problem);
   }
