@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <sstream>
 
 #include "dkff_localization/ros/localizer_core.h"
@@ -19,6 +20,8 @@ namespace dkff_localization {
 namespace {
 /// [s] the shortest silence after which a yaw stddev over the limit counts as a lost heading.
 constexpr double kMinSilenceForHeadingLoss_s = 0.5;
+/// Bound of the stamps kept while queued in the filter (a 1 kHz IMU seconds behind needs thousands).
+constexpr std::size_t kMaxReceivedStamps = 100000;
 
 /// The row of a measurement that measures the heading directly (a pose, a dual-antenna GNSS heading, an IMU
 /// orientation's yaw), or -1, asked of its own model at the predicted state x: the row that turns one to one
@@ -84,15 +87,23 @@ InitialState withMeasuredHeading(double stamp_s, const core::Vector& x, const co
 bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double t_s, double now_s) {
   const double max_yaw_stddev_rad = params_.robustness.max_heading_stddev_rad;
   if (max_yaw_stddev_rad <= 0.0) return false;
-  // The prediction from the filter time is the real uncertainty only when nothing received is still queued
-  // between it and t_s (a loaded node fuses in batches, seconds behind): only a silence loses the heading.
-  const bool silence = newest_measurement_s_ <= dkff_->time() + 1e-6;
-  newest_measurement_s_ = std::max(newest_measurement_s_, t_s);
-  if (!silence && !heading_lost_since_s_) return false;
+  // The silence before t_s: since the newest measurement received with an earlier stamp (fused, or still
+  // queued: a loaded node fuses in batches, seconds behind, and the prediction from the filter time would
+  // overstate the uncertainty), or since the filter time. Not "while nothing newer was received": after a
+  // link cut the inputs' backlogs arrive out of step (one input's present messages while another's from the
+  // cut are still coming), and the hole in the streams is the silence (multihost_link_cut: missed that way,
+  // the odometry and IMU after the hole collapsed the heading, 12-43 m off with a 0.2-0.6 m stddev).
   // A yaw stddev over the limit without a silence is the configured prior (initialization or set_pose), not a
-  // loss: from a fused heading it takes seconds of prediction to pass the limit. Checked before the prediction,
-  // which would otherwise run for nearly every message of a node that keeps up.
-  if (!heading_lost_since_s_ && t_s - dkff_->time() < kMinSilenceForHeadingLoss_s) return false;
+  // loss: from a fused heading it takes seconds of prediction to pass the limit.
+  const double filter_s = dkff_->time();
+  received_stamps_.erase(received_stamps_.begin(), received_stamps_.lower_bound(filter_s));
+  double previous_s = filter_s;
+  if (auto it = received_stamps_.lower_bound(t_s); it != received_stamps_.begin()) {
+    previous_s = std::max(previous_s, *std::prev(it));
+  }
+  received_stamps_.insert(t_s);
+  if (received_stamps_.size() > kMaxReceivedStamps) received_stamps_.erase(received_stamps_.begin());
+  if (!heading_lost_since_s_ && t_s - previous_s < kMinSilenceForHeadingLoss_s) return false;
   core::Vector x;
   core::Matrix P;
   dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
@@ -105,7 +116,7 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
     heading_lost_since_s_ = t_s;
     std::ostringstream s;
     s << "heading lost: yaw stddev " << yaw_stddev_rad << " rad at t = " << t_s << " s, "
-      << t_s - dkff_->time() << " s after the last fused measurement; inputs wait for a "
+      << t_s - previous_s << " s after the measurement before it; inputs wait for a "
       << "re-initialization from the GPS track";
     log(LogLevel::kError, s.str());
   }

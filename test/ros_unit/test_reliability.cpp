@@ -267,6 +267,46 @@ TEST_F(ReliabilityTest, AfterATotalOutageWithATurnTheLostHeadingIsReinitializedF
   }
 }
 
+// The live link cut (multihost_link_cut): when the link comes back, TCP delivers what the sockets held (here
+// the first second of the cut's odometry and IMU) and what the publishers' queues kept (the last 0.3 s) in one
+// burst, and the GPS connection's backlog comes later (here never). Judged by "nothing newer received", the
+// hole in the streams was no silence (the burst's newest stamps were ahead of the filter time), the heading
+// was not declared lost and the odometry and IMU after the hole were fused (the demo drive so replayed,
+// `scripts/link_cut_replay --backlog 1 --late-topics ...`: 526-572 of 572 estimates after the cut
+// confidently wrong, up to 117 m off). The hole itself is the silence: the heading is lost and re-initialized
+// from the GPS track.
+TEST_F(ReliabilityTest, TheHoleInABacklogDeliveredAfterALinkCutIsASilence) {
+  tree_["inputs"].setSize(3);  // GPS, odometry, IMU
+  Vehicle truth = start(30.0, false);
+  truth.v = 6.0, truth.w = 0.15;
+  std::vector<std::pair<double, Vehicle>> held;
+  for (int k = 0; k < 500; ++k) {
+    const double t = 30.0 + 0.02 * k;
+    truth.step(0.02);
+    if (t < 31.0 || t >= 39.7) held.emplace_back(t, truth);
+  }
+  for (const auto& [t, v] : held) {
+    core_->addOdometry(1, odom(t, v), 40.0);
+    core_->addImu(2, imu(t, v), 40.0);
+  }
+  core_->update(40.0);
+  truth.w = 0.0;
+  int confidently_wrong = 0;
+  double worst_m = 0.0;
+  drive(truth, 40.0, 60.0, true, false, [&](double t) {
+    double e = 0.0, sd = 0.0;
+    error(t, truth, e, sd);
+    if (e > 3.0 * sd + 0.5) ++confidently_wrong;
+    worst_m = std::max(worst_m, e);
+  });
+  EXPECT_EQ(confidently_wrong, 0) << "worst " << worst_m << " m\n" << log_;
+  EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
+  EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
+  double e = 0.0, sd = 0.0;
+  error(60.0, truth, e, sd);
+  EXPECT_LT(e, 1.0);
+}
+
 // A direct heading measurement (here an IMU fusing its orientation's yaw; heading_loss.cpp asks the model, not
 // the input type) re-initializes a lost heading at once, without a GPS track; the position keeps its predicted
 // stddev (no linear update through the meaningless position-yaw correlation: fused, the yaw moved the position

@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -199,7 +200,7 @@ class LocalizerCore {
   std::uint64_t reinitializations_ = 0;
   double last_reinitialization_s_ = -1.0;
   std::optional<double> heading_lost_since_s_;  ///< stamp at which the yaw stddev passed max_heading_stddev
-  double newest_measurement_s_ = -1e300;       ///< newest stamp handed to the filter (heading_loss.cpp)
+  std::set<double> received_stamps_;  ///< stamps handed to the filter, not fused yet (heading_loss.cpp)
   InputWatermark watermark_;
   bool wait_for_inputs_ = false;
 };
