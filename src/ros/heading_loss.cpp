@@ -104,6 +104,10 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   received_stamps_.insert(t_s);
   if (received_stamps_.size() > kMaxReceivedStamps) received_stamps_.erase(received_stamps_.begin());
   if (!heading_lost_since_s_ && t_s - previous_s < kMinSilenceForHeadingLoss_s) return false;
+  // A backlog's message from before the hole is fused as usual and does not end the loss, although its short
+  // prediction stays below the limit (live, ending it there let the messages after the hole in again: 118-300 m
+  // off with a 15 m stddev).
+  if (heading_lost_since_s_ && t_s < *heading_lost_since_s_) return false;
   core::Vector x;
   core::Matrix P;
   dkff_->predicted(std::max(t_s, dkff_->time()), x, P);

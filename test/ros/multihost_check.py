@@ -108,7 +108,9 @@ class Drive:
 
     def start_infrastructure(self):
         """Parameters, the clock relay and the consumer on the current master."""
-        self.net.load_localizer_params(gps_origin=GPS_ORIGIN)
+        # The consumer reads the fused counts from ~local_filters: at 10 Hz the time fusion resumes after the link
+        # cut is measured to 0.1 s, at the default 2 Hz only to 0.5 s.
+        self.net.load_localizer_params(gps_origin=GPS_ORIGIN, local_filters_frequency=10.0)
         self.net.start_agent(self.clock_host, "clock", "/sensor_clock")
         truth = (self.sensor_ns + "/" if self.sensor_ns else "") + "ground_truth/odom"
         self.net.start_agent(self.consumer_host, "consumer", truth, reader=self.history.add)

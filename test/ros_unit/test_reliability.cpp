@@ -269,7 +269,7 @@ TEST_F(ReliabilityTest, AfterATotalOutageWithATurnTheLostHeadingIsReinitializedF
 
 // The live link cut (multihost_link_cut): when the link comes back, TCP delivers what the sockets held (here
 // the first second of the cut's odometry and IMU) and what the publishers' queues kept (the last 0.3 s) in one
-// burst, and the GPS connection's backlog comes later (here never). Judged by "nothing newer received", the
+// burst, connection after connection, and the GPS connection's backlog comes later (here never). Judged by "nothing newer received", the
 // hole in the streams was no silence (the burst's newest stamps were ahead of the filter time), the heading
 // was not declared lost and the odometry and IMU after the hole were fused (the demo drive so replayed,
 // `scripts/link_cut_replay --backlog 1 --late-topics ...`: 526-572 of 572 estimates after the cut
@@ -285,11 +285,13 @@ TEST_F(ReliabilityTest, TheHoleInABacklogDeliveredAfterALinkCutIsASilence) {
     truth.step(0.02);
     if (t < 31.0 || t >= 39.7) held.emplace_back(t, truth);
   }
-  for (const auto& [t, v] : held) {
-    core_->addOdometry(1, odom(t, v), 40.0);
-    core_->addImu(2, imu(t, v), 40.0);
-  }
+  // One connection's backlog after the other's: the IMU's from before the hole comes after the loss was seen
+  // in the odometry's, and must not end it.
+  for (const auto& [t, v] : held) core_->addOdometry(1, odom(t, v), 40.0);
+  for (const auto& [t, v] : held) core_->addImu(2, imu(t, v), 40.0);
   core_->update(40.0);
+  EXPECT_EQ(core_->inputStats(1).waiting, 15u);  // the 15 messages after the hole wait, the odometry's ...
+  EXPECT_EQ(core_->inputStats(2).waiting, 15u);  // ... and the IMU's, after the IMU's older ones were fused
   truth.w = 0.0;
   int confidently_wrong = 0;
   double worst_m = 0.0;
