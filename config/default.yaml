@@ -67,7 +67,9 @@ initialization:
                             # the fixes, carried to the track's end by the measured yaw rate. [default 15.0]
   max_heading_time: 30.0    # [s] gps mode: fixes older than this are forgotten (vehicle standing). [default 30.0]
   position_stddev: 1.0      # [m] initial position stddev where the source gives none. [default 1.0]
-  yaw_stddev: 0.1           # [rad] initial yaw stddev (pose mode, set_pose without covariance). [default 0.1]
+  yaw_stddev: 0.1           # [rad] initial yaw stddev (pose mode, set_pose without covariance); after a lost
+                            # heading, a GPS track shorter than heading_distance whose heading is this accurate
+                            # re-initializes. [default 0.1]
   velocity_stddev: 10.0     # [m/s] horizontal velocity: the speed at the start is unknown; a small value makes
                             # the filter reject the first odometry of a moving vehicle. [default 10.0]
   vertical_velocity_stddev: 0.5  # [m/s] 3d: vertical velocity. [default 0.5]
@@ -107,7 +109,8 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
                             # /diagnostics, `reinitializations` in ~local_filters); 0 = never. [default 8.0]
   max_heading_stddev: 0.5   # [rad] beyond this yaw stddev after a silence of every input the heading is lost:
                             # every input but a pose or heading waits (counted `waiting`) until the filter is
-                            # re-initialized from the GPS track driven since (heading_distance); 0 = never.
+                            # re-initialized from the GPS track driven since (initialization.yaw_stddev,
+                            # heading_distance) or a direct heading measurement; 0 = never.
                             # [default 0.5]
 
 # GPS projection when the map does not give one (no map, or an HdMap without projection). Omit the block to

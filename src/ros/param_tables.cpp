@@ -124,7 +124,9 @@ const ParamTable<InitializationParams>& initializationParams() {
                [](auto& p) -> auto& { return p.max_heading_time_s; }),
       field<S>(P("position_stddev", "m", "initial position stddev where the source gives none").positive(),
                [](auto& p) -> auto& { return p.position_stddev_m; }),
-      field<S>(P("yaw_stddev", "rad", "initial yaw stddev (pose mode, set_pose without covariance)").positive(),
+      field<S>(P("yaw_stddev", "rad", "initial yaw stddev (pose mode, set_pose without covariance); after a lost "
+                                      "heading, a GPS track shorter than heading_distance whose heading is this "
+                                      "accurate re-initializes").positive(),
                [](auto& p) -> auto& { return p.yaw_stddev_rad; }),
       field<S>(P("velocity_stddev", "m/s", "horizontal velocity (start speed unknown; small values gate a moving "
                                            "vehicle's first odometry)").positive(),
