@@ -108,6 +108,9 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   // prediction stays below the limit (live, ending it there let the messages after the hole in again: 118-300 m
   // off with a 15 m stddev).
   if (heading_lost_since_s_ && t_s < *heading_lost_since_s_) return false;
+  // A hole after measurements still queued (a backlog): the filter fuses those first, so that the prediction
+  // spans the hole only (judged from the filter time, a 0.7 s hole inside a live backlog read as 12.6 rad).
+  if (!heading_lost_since_s_ && previous_s > dkff_->time() + 1e-6) dkff_->processUntil(previous_s);
   core::Vector x;
   core::Matrix P;
   dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
