@@ -57,6 +57,21 @@ int headingRow(const core::Measurement& m, const core::Vector& x, const core::St
   return -1;
 }
 
+/// Whether a stream of such measurements keeps the heading known: its H touches the horizontal motion
+/// (position, horizontal velocity, yaw or yaw rate). A steering angle (phi) or a road height (z) does not, so
+/// they do not fill a silence (live, a steering backlog that covered the whole link cut hid it, and GPS was
+/// fused at a heading unobserved for 10 s).
+bool informsHeading(const core::Measurement& m, const core::Vector& x, const core::StateIndex& idx) {
+  if (m.candidates.empty()) return false;
+  core::Vector h;
+  core::Matrix H;
+  if (!m.candidates.front()->evaluate(x, idx, h, H) || !H.allFinite()) return false;
+  for (const int col : {idx.x, idx.y, idx.vx, idx.vy, idx.yaw, idx.yaw_rate}) {
+    if (col >= 0 && col < H.cols() && H.col(col).cwiseAbs().maxCoeff() > 0.0) return true;
+  }
+  return false;
+}
+
 /// The predicted state (x, P at stamp_s) with the heading of a direct heading measurement m (row `row`): the
 /// yaw moved by the measurement's innovation with its variance, the velocity turned with it, and P reduced to
 /// its diagonal. A linear update would go through the prediction's position-yaw correlation, meaningless at a
@@ -87,7 +102,8 @@ InitialState withMeasuredHeading(double stamp_s, const core::Vector& x, const co
 bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double t_s, double now_s) {
   const double max_yaw_stddev_rad = params_.robustness.max_heading_stddev_rad;
   if (max_yaw_stddev_rad <= 0.0) return false;
-  // The silence before t_s: since the newest measurement received with an earlier stamp (fused, or still
+  // The silence before t_s: since the newest measurement that informs the heading received with an earlier
+  // stamp (fused, or still
   // queued: a loaded node fuses in batches, seconds behind, and the prediction from the filter time would
   // overstate the uncertainty), or since the filter time. Not "while nothing newer was received": after a
   // link cut the inputs' backlogs arrive out of step (one input's present messages while another's from the
@@ -101,7 +117,10 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   if (auto it = received_stamps_.lower_bound(t_s); it != received_stamps_.begin()) {
     previous_s = std::max(previous_s, *std::prev(it));
   }
-  received_stamps_.insert(t_s);
+  const bool informs = std::any_of(c.measurements.begin(), c.measurements.end(), [&](const core::Measurement& m) {
+    return informsHeading(m, dkff_->state(), stateIndex());
+  });
+  if (informs) received_stamps_.insert(t_s);
   if (received_stamps_.size() > kMaxReceivedStamps) received_stamps_.erase(received_stamps_.begin());
   if (!heading_lost_since_s_ && t_s - previous_s < kMinSilenceForHeadingLoss_s) return false;
   // A backlog's message from before the hole is fused as usual and does not end the loss, although its short

@@ -309,6 +309,39 @@ TEST_F(ReliabilityTest, TheHoleInABacklogDeliveredAfterALinkCutIsASilence) {
   EXPECT_LT(e, 1.0);
 }
 
+// The live link cut, run 2 of 25 Dec: the steering input's socket held its whole cut, and its backlog filled
+// the hole in the stamps, so the heading was not declared lost and GPS was fused through the position-yaw
+// correlation of a 10 s prediction. A steering angle says nothing about the heading: its stamps are no end
+// of a silence.
+TEST_F(ReliabilityTest, AStreamOfSteeringAnglesIsNoEndOfTheSilence) {
+  tree_["inputs"][3]["name"] = "steering", tree_["inputs"][3]["type"] = "steering";
+  tree_["inputs"][3]["topic"] = "steering";
+  Vehicle truth = start(30.0, false);
+  truth.v = 6.0, truth.w = 0.15;
+  std::vector<std::pair<double, Vehicle>> held;
+  for (int k = 0; k < 500; ++k) held.emplace_back(30.0 + 0.02 * k, truth), truth.step(0.02);
+  for (const auto& [t, v] : held) {
+    SteeringAngle a;
+    a.header.stamp.fromSec(t);
+    a.header.frame_id = "base_link";
+    a.angle = std::atan(v.w * 2.7 / v.v), a.variance = 1e-4;
+    core_->addSteering(3, a, 40.0);
+  }
+  core_->update(40.0);
+  truth.w = 0.0;
+  int confidently_wrong = 0;
+  double worst_m = 0.0;
+  drive(truth, 40.0, 60.0, true, false, [&](double t) {
+    double e = 0.0, sd = 0.0;
+    error(t, truth, e, sd);
+    if (e > 3.0 * sd + 0.5) ++confidently_wrong;
+    worst_m = std::max(worst_m, e);
+  });
+  EXPECT_EQ(confidently_wrong, 0) << "worst " << worst_m << " m\n" << log_;
+  EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
+  EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
+}
+
 // A direct heading measurement (here an IMU fusing its orientation's yaw; heading_loss.cpp asks the model, not
 // the input type) re-initializes a lost heading at once, without a GPS track; the position keeps its predicted
 // stddev (no linear update through the meaningless position-yaw correlation: fused, the yaw moved the position
