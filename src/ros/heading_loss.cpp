@@ -76,7 +76,7 @@ bool informsHeading(const core::Measurement& m, const core::Vector& x, const cor
 /// yaw moved by the measurement's innovation with its variance, the velocity turned with it, and P reduced to
 /// its diagonal. A linear update would go through the prediction's position-yaw correlation, meaningless at a
 /// lost heading: it moved the position tens of metres with a tight covariance
-/// (ReliabilityTest.ADirectHeadingMeasurementReinitializesTheLostHeading). The marginals are what is known.
+/// (test_heading_loss.cpp, ADirectHeadingMeasurementReinitializesTheLostHeading). The marginals are what is known.
 InitialState withMeasuredHeading(double stamp_s, const core::Vector& x, const core::Matrix& P,
                                  const core::StateIndex& idx, const core::Measurement& m, int row) {
   const core::MeasurementModel& model = *m.candidates.front();
