@@ -132,7 +132,7 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   if (!heading_lost_since_s_ && previous_s > dkff_->time() + 1e-6) dkff_->processUntil(previous_s);
   core::Vector x;
   core::Matrix P;
-  dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
+  predictedAt(t_s, x, P);
   const double yaw_stddev_rad = std::sqrt(std::max(P(stateIndex().yaw, stateIndex().yaw), 0.0));
   if (!(yaw_stddev_rad > max_yaw_stddev_rad)) {
     heading_lost_since_s_.reset();  // a pose request or a heading measurement brought it back

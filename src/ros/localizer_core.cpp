@@ -96,6 +96,7 @@ InputContext LocalizerCore::context(const InputSlot& slot) const {
   InputContext ctx;
   ctx.params = &slot.params;
   ctx.tf = tf_.get();
+  ctx.transforms = &transforms_;
   ctx.base_frame = params_.base_frame;
   ctx.map_frame = params_.map_frame;
   ctx.idx = stateIndex();
@@ -159,6 +160,11 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     slot.stats.invalid += c.rejected_items;
     slot.stats.last_problem = c.problem;
     warn(slot, WarnKind::kItemsRejected, std::to_string(c.rejected_items) + " item(s) rejected: " + c.problem, now_s);
+  }
+  if (c.no_candidate_items > 0) {
+    slot.stats.no_map_candidate += c.no_candidate_items;
+    warn(slot, WarnKind::kNoCandidate, std::to_string(c.no_candidate_items) + " detection(s) without a map "
+         "element in range (max_range, polyline_types) at the estimate: not fused", now_s);
   }
   if (c.measurements.empty()) return;
   // The fixed time offset applies before ordering: the measurement describes the vehicle at stamp + offset.
@@ -347,9 +353,23 @@ void LocalizerCore::update(double now_s) {
   checkReinitialization(now_s);
 }
 
+void LocalizerCore::predictedAt(double t_s, core::Vector& x, core::Matrix& P) const {
+  Prediction& c = prediction_;
+  const double t = std::max(t_s, dkff_->time());
+  const core::Vector& fx = dkff_->state();
+  const core::Matrix& fP = dkff_->covariance();
+  if (!(c.valid && c.t_s == t && c.filter_time_s == dkff_->time() && c.filter_x.size() == fx.size() &&
+        c.filter_P.rows() == fP.rows() && c.filter_x == fx && c.filter_P == fP)) {
+    dkff_->predicted(t, c.x, c.P);
+    c.valid = true, c.t_s = t, c.filter_time_s = dkff_->time();
+    c.filter_x = fx, c.filter_P = fP;
+  }
+  x = c.x, P = c.P;
+}
+
 bool LocalizerCore::estimate(double t_s, core::Vector& x, core::Matrix& P) const {
   if (!initialized()) return false;
-  dkff_->predicted(std::max(t_s, dkff_->time()), x, P);
+  predictedAt(t_s, x, P);
   return x.allFinite() && P.allFinite();
 }
 
@@ -383,6 +403,7 @@ LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const
     f.excluded = s.excluded;
     f.dropped_duplicate = slot.stats.dropped_duplicate;
     f.waiting = slot.stats.waiting;
+    f.no_map_candidate = slot.stats.no_map_candidate;
     f.reinitializations = slot.stats.reinitializations;
     const std::size_t i = static_cast<std::size_t>(&slot - inputs_.data());
     timeOffset(i, f.time_offset, f.time_offset_stddev);

@@ -14,6 +14,7 @@ using dkff_localization::detector::CameraGeometry;
 using dkff_localization::detector::DetectedLine;
 using dkff_localization::detector::DetectorInputError;
 using dkff_localization::detector::DetectorParams;
+using dkff_localization::detector::DetectorStats;
 using dkff_localization::detector::hesseFromPoints;
 using dkff_localization::detector::LaneMarkingDetector;
 
@@ -106,6 +107,133 @@ TEST(LaneMarkingDetector, FindsAPaintedLineWithinAPixelAndHalfADegree) {
   }
 }
 
+// A dash whose caps are horizontal (across the lane) while its centre line is oblique, as near dashes beside the
+// vehicle look: the runs through each cap are cut short and their centres slide to the cap's corner. They must
+// neither bend the fit nor come out as a second, shorter line ("spur"); the ends are the caps' midpoints.
+TEST(LaneMarkingDetector, ObliquelyCutDashIsOneLineEndingAtItsCaps) {
+  const CameraGeometry cam = pinhole();
+  LaneMarkingDetector det;
+  const cv::Point2d a(200.0, 440.0), b(330.0, 335.0);  // -39 deg: the column pass's side of the diagonal
+  for (double width : {12.0, 20.0}) {
+    for (int seed = 1; seed <= 3; ++seed) {
+      cv::Mat img = asphalt(seed);
+      const double half_cap = 0.5 * width * cv::norm(b - a) / std::abs(b.y - a.y);  // horizontal half extent
+      std::vector<cv::Point> quad;
+      for (const cv::Point2d& q : {a - cv::Point2d(half_cap, 0), a + cv::Point2d(half_cap, 0),
+                                   b + cv::Point2d(half_cap, 0), b - cv::Point2d(half_cap, 0)}) {
+        quad.emplace_back(cvRound(q.x * 16), cvRound(q.y * 16));
+      }
+      cv::fillConvexPoly(img, quad, cv::Scalar(200), cv::LINE_AA, 4);
+      cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+      const auto lines = det.detect(img, cam);
+      ASSERT_EQ(lines.size(), 1u) << "width " << width << " seed " << seed << ": a spur at a cap, or a miss";
+      double drho = 0, dgamma = 0;
+      const DetectedLine* l = closest(lines, a, b, cam, drho, dgamma);
+      EXPECT_LT(std::abs(drho), 1.0) << "width " << width << " seed " << seed;
+      EXPECT_LT(std::abs(dgamma), 0.5 * M_PI / 180.0) << "width " << width << " seed " << seed;
+      const cv::Point2d e0(l->endpoints_px[0], l->endpoints_px[1]), e1(l->endpoints_px[2], l->endpoints_px[3]);
+      const double end_error = std::max(std::min(cv::norm(e0 - a), cv::norm(e1 - a)),
+                                        std::min(cv::norm(e0 - b), cv::norm(e1 - b)));
+      EXPECT_LT(end_error, 4.0) << "width " << width << " seed " << seed;
+    }
+  }
+}
+
+// Asphalt lit between a thin dark line (2 px: a crack, a distant shadow's rim) and a shadow: brighter than the
+// darkest level within the vertical element on both sides, as a stop line is, but beyond the thin line lies the
+// same lit asphalt: no marking. A stop line in the same light is still found. (The both-sides test alone: the
+// paint-width test is off, the 6 px stop line at row 268 of this camera would be 1.5 m deep on the road.)
+TEST(LaneMarkingDetector, LitAsphaltBesideAThinDarkLineIsNoMarking) {
+  const CameraGeometry cam = pinhole();
+  DetectorParams params;
+  params.camera_height_m = 0.0;
+  LaneMarkingDetector det(params);
+  for (int seed = 1; seed <= 3; ++seed) {
+    cv::Mat img = asphalt(seed);
+    cv::Mat shade(img.size(), CV_32F, cv::Scalar(1.0f));
+    shade.rowRange(301, 303).setTo(0.45f);   // the thin dark line
+    shade.rowRange(311, 480).setTo(0.45f);   // the shadow, 8 rows of lit asphalt below the line
+    cv::Mat f;
+    img.convertTo(f, CV_32F);
+    cv::Mat(f.mul(shade)).convertTo(img, CV_8U);
+    EXPECT_TRUE(det.detect(img, cam).empty()) << "seed " << seed;
+    paint(img, {150.0, 270.0}, {500.0, 266.0}, 6.0, 170);
+    double drho = 0, dgamma = 0;
+    const auto lines = det.detect(img, cam);
+    EXPECT_EQ(lines.size(), 1u) << "seed " << seed;
+    ASSERT_NE(closest(lines, {150.0, 270.0}, {500.0, 266.0}, cam, drho, dgamma), nullptr);
+    EXPECT_LT(std::abs(drho), 1.0) << "seed " << seed;
+  }
+}
+
+/// A rectangle on a flat road (x lateral, z forward, [m]) drawn into the image of a camera `height` above the
+/// road and pitched down by `pitch` (pinhole(): f 500 px); a pinhole maps it to a quadrilateral.
+void paintOnRoad(cv::Mat& img, double x0, double x1, double z0, double z1, double height, double pitch, int grey,
+                 cv::Point2d* near_mid = nullptr, cv::Point2d* far_mid = nullptr) {
+  const CameraGeometry cam = pinhole();
+  auto project = [&](double x, double z) {
+    const double y = height * std::cos(pitch) - z * std::sin(pitch);  // level frame -> camera frame (y down)
+    const double zc = height * std::sin(pitch) + z * std::cos(pitch);
+    return cv::Point2d(cam.P(0, 2) + cam.P(0, 0) * x / zc, cam.P(1, 2) + cam.P(1, 1) * y / zc);
+  };
+  std::vector<cv::Point> quad;
+  for (const auto& q : {project(x0, z0), project(x1, z0), project(x1, z1), project(x0, z1)}) {
+    quad.emplace_back(cvRound(q.x * 16), cvRound(q.y * 16));
+  }
+  cv::fillConvexPoly(img, quad, cv::Scalar(grey), cv::LINE_AA, 4);
+  if (near_mid) *near_mid = 0.5 * (project(x0, z0) + project(x1, z0));
+  if (far_mid) *far_mid = 0.5 * (project(x0, z1) + project(x1, z1));
+}
+
+// A bright strip with paint's contrast but 4x the widest paint's width (0.3 m) at its rows, as lit asphalt between
+// two shadows, is no marking; paint 0.12 and 0.3 m wide there is one. Along the road (row pass: the width is
+// lateral, f w / depth px) and across it (column pass: foreshortened, f w height / depth^2 px). Without the
+// camera's height the width test is off and the wide strip is found: it is the width test that drops it.
+TEST(LaneMarkingDetector, StripFourTimesPaintsWidthIsNoMarking) {
+  const CameraGeometry cam = pinhole();
+  DetectorParams p;
+  p.camera_height_m = 1.4;
+  p.camera_pitch_rad = 0.05;
+  LaneMarkingDetector det(p);
+  p.camera_height_m = 0.0;
+  LaneMarkingDetector no_width_test(p);
+  struct Case {
+    double width_m;
+    bool along;  ///< along the road (a lane line, 14-28 m ahead), else across it (a stop line 6 m ahead)
+    bool paint;
+  };
+  for (const Case& c : {Case{0.12, true, true}, Case{0.30, true, true}, Case{1.20, true, false},
+                        Case{0.30, false, true}, Case{1.20, false, false}}) {
+    for (int seed = 1; seed <= 3; ++seed) {
+      cv::Mat img = asphalt(seed);
+      cv::Point2d a, b;
+      if (c.along) {
+        paintOnRoad(img, 1.2 - 0.5 * c.width_m, 1.2 + 0.5 * c.width_m, 14.0, 28.0, 1.4, 0.05, 170, &a, &b);
+      } else {
+        paintOnRoad(img, -1.5, 1.5, 6.0, 6.0 + c.width_m, 1.4, 0.05, 170);
+      }
+      cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+      DetectorStats stats;
+      const auto lines = det.detect(img, cam, &stats);
+      const std::string what = std::string(c.along ? "along" : "across") + " the road, " +
+                               std::to_string(c.width_m) + " m wide, seed " + std::to_string(seed);
+      EXPECT_FALSE(no_width_test.detect(img, cam).empty()) << what << " without the width test";
+      if (c.paint) {
+        EXPECT_EQ(lines.size(), 1u) << what;
+        EXPECT_EQ(stats.rejected_width, 0) << what;
+        if (c.along && lines.size() == 1u) {
+          double drho = 0, dgamma = 0;
+          ASSERT_NE(closest(lines, a, b, cam, drho, dgamma), nullptr);
+          EXPECT_LT(std::abs(drho), 1.0) << what;
+        }
+      } else {
+        EXPECT_TRUE(lines.empty()) << what;
+        EXPECT_GE(stats.rejected_width, 1) << what;
+      }
+    }
+  }
+}
+
 TEST(LaneMarkingDetector, EmptyRoadGivesNothing) {
   LaneMarkingDetector det;
   for (int seed = 1; seed <= 5; ++seed) {
@@ -161,6 +289,22 @@ TEST(LaneMarkingDetector, InvalidParametersAreRefusedByName) {
   p = DetectorParams();
   p.max_marking_width_px = 1;
   EXPECT_THROW(LaneMarkingDetector{p}, std::invalid_argument);
+  p = DetectorParams();
+  p.max_paint_width_m = 0.05;  // below min_paint_width_m
+  try {
+    LaneMarkingDetector det(p);
+    FAIL() << "accepted max_paint_width_m < min_paint_width_m";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_paint_width_m"), std::string::npos);
+  }
+  for (auto bad : {+[](DetectorParams& q) { q.camera_height_m = -1.0; },
+                   +[](DetectorParams& q) { q.camera_pitch_rad = std::nan(""); },
+                   +[](DetectorParams& q) { q.paint_width_factor = 0.5; },
+                   +[](DetectorParams& q) { q.paint_width_blur_px = -1.0; }}) {
+    p = DetectorParams();
+    bad(p);
+    EXPECT_THROW(LaneMarkingDetector{p}, std::invalid_argument);
+  }
 }
 
 TEST(LaneMarkingDetector, RawImagesAreRectifiedBeforeTheFit) {

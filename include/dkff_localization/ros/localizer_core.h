@@ -29,6 +29,7 @@
 #include "dkff_localization/ros/map_cache.h"
 #include "dkff_localization/ros/parameters.h"
 #include "dkff_localization/ros/reinitializer.h"
+#include "dkff_localization/ros/transform_cache.h"
 
 namespace dkff_localization {
 
@@ -41,6 +42,7 @@ struct InputStats {
   std::uint64_t dropped_duplicate = 0;  ///< exact copies (stamp and content) of a message within the window
   std::uint64_t too_large = 0;         ///< arrays beyond robustness.max_array_size (also counted invalid)
   std::uint64_t waiting = 0;           ///< map-relative measurements held back: estimate too uncertain to associate
+  std::uint64_t no_map_candidate = 0;  ///< detections (map_id 0) with no map element in range: not fused
   std::uint64_t reinitializations = 0;  ///< GPS inputs: re-initializations from this input's track
   std::deque<double> receive_times_s;  ///< receive times inside the diagnostics window (rate)
   double last_stamp_s = 0.0;
@@ -81,6 +83,8 @@ class LocalizerCore {
   void addCameraInfo(std::size_t input, const sensor_msgs::CameraInfo& msg);
   // The input types of src/ros/localizer_core_inputs.cpp.
   void addPose(std::size_t input, const geometry_msgs::PoseWithCovarianceStamped& msg, double now_s);
+  /// map_road_height: an odometry message clocks a road height from the map (map_road_height_input.cpp).
+  void addMapRoadHeight(std::size_t input, const nav_msgs::Odometry& msg, double now_s);
   /// A type whose converter needs only the message and the context (twist, gnss_heading, gps_velocity, ...):
   /// its registry entry's channel is &addConverted<M, &convertX> (defined in localizer_core_submit.h; any
   /// type's messages also go through deliverMessage, input_channel.h).
@@ -105,6 +109,10 @@ class LocalizerCore {
   /// setWaitForInputs: only as far as every delivering input has reached, input_watermark.h).
   void update(double now_s);
   void setWaitForInputs(bool wait) { wait_for_inputs_ = wait; }
+  /// The owner of the tf2 buffer calls this after it put a /tf_static message into it: the sensor extrinsics
+  /// of static chains are looked up once (transform_cache.h) until then.
+  void staticTransformsChanged() { transforms_.invalidate(); }
+  const StaticTransformCache& transformCache() const { return transforms_; }
 
   bool initialized() const;
   /// The fused estimate predicted to max(t_s, filter time); false before initialization.
@@ -146,6 +154,7 @@ class LocalizerCore {
     int calibration_state = -1;  ///< first state index of its calibration (calibration.h); -1: none
     int num_calibration_states = 0;  ///< 1 (speed scale, gyro bias) or 2-3 (GPS east, north, up bias)
     std::shared_ptr<PoseDifferencer> differencer;  ///< differential pose inputs: the previous pose
+    std::shared_ptr<MapRoadHeightTrack> road_track;  ///< map_road_height inputs: the last fused position
   };
 
   InputContext context(const InputSlot& slot) const;
@@ -181,11 +190,15 @@ class LocalizerCore {
   void initialize(const InitialState& s, const std::string& how);
   /// GPS initialization, 3d: height and climb angle from the map's road surface (road_surface.h), if any.
   void applyRoadSurface(InitialState& s) const;
+  /// dkff_->predicted(max(t_s, filter time)), computed once for a time and filter state: the camera and lidar
+  /// inputs of one frame share a stamp, and the filter changes only in update().
+  void predictedAt(double t_s, core::Vector& x, core::Matrix& P) const;
   void warn(const InputSlot& slot, WarnKind kind, const std::string& problem, double now_s);
   void log(LogLevel level, const std::string& text) const;
 
   LocalizerParams params_;
   std::shared_ptr<const tf2::BufferCore> tf_;
+  mutable StaticTransformCache transforms_;  ///< a cache: the converters' lookups through const context()
   LogSink log_;
   /// The augmented motion model when an input estimates its time offset or a calibration online, else null
   /// (declared before dkff_, which is built from it).
@@ -203,6 +216,15 @@ class LocalizerCore {
   std::set<double> received_stamps_;  ///< stamps handed to the filter, not fused yet (heading_loss.cpp)
   InputWatermark watermark_;
   bool wait_for_inputs_ = false;
+  /// predictedAt()'s last answer and what it was computed from (compared exactly: the same inputs give the
+  /// same prediction, so the estimate does not change).
+  struct Prediction {
+    bool valid = false;
+    double t_s = 0.0, filter_time_s = 0.0;
+    core::Vector filter_x, x;
+    core::Matrix filter_P, P;
+  };
+  mutable Prediction prediction_;
 };
 
 }  // namespace dkff_localization

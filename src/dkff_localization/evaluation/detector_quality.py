@@ -5,7 +5,7 @@ Frames are rendered along a simulated drive (sim.render), the C++ detector runs 
 rendered ground truth:
   recall     - of the painted pieces within `range_m` depth, at least half unoccluded, `min_length_px` long
                and `min_width_px` wide (at one end) in the image, the fraction whose unoccluded part detections
-               cover over at least half its length (within 3 px and 3 deg);
+               cover over at least half its length (within 3 px and 3 deg where detection and piece overlap);
   false rate - of the detections, the fraction of which less than 70 % lies on any painted piece;
   errors     - lateral (perpendicular) distance of detection endpoints to the true centre line, and the distance
                of each detection endpoint to the nearest true piece end (dashes, stop lines, occlusion edges).
@@ -97,10 +97,15 @@ def score_frame(truth, detections, width, height, range_m=30.0, min_length_px=25
         for q0, q1 in detections:
             if _angle(q1 - q0, b - a) > ANGLE_TOL_RAD:
                 continue
-            if max(abs(float((q0 - a) @ n)), abs(float((q1 - a) @ n))) > TOL_PX:
+            # Within 3 px where the detection overlaps the piece: a detection that runs on along a gently curved
+            # polyline drifts off this piece's line beyond its end, which says nothing about this piece.
+            (s0, l0), (s1, l1) = sorted(((float((q - a) @ d), float((q - a) @ n)) for q in (q0, q1)))
+            lo, hi = max(s0, 0.0), min(s1, L)
+            if hi < lo or s1 - s0 < 1e-9:
                 continue
-            s0, s1 = sorted((float((q0 - a) @ d), float((q1 - a) @ d)))
-            covered |= (grid >= s0 - 1.0) & (grid <= s1 + 1.0)
+            if max(abs(l0 + (l1 - l0) * (x - s0) / (s1 - s0)) for x in (lo, hi)) > TOL_PX:
+                continue
+            covered |= (grid >= lo - 1.0) & (grid <= hi + 1.0)
         recalled += (covered & seen).sum() >= 0.5 * max(seen.sum(), 1)
     return len(counted), recalled, len(detections), false, lateral, endpoint
 
@@ -117,8 +122,10 @@ def write_camera(path, K, D, rectify):
     fs.release()
 
 
-def render_frames(scenario, out_dir, frames, spacing_s, width, height, D=None, seed=1, start_s=2.0):
-    """Renders `frames` images every `spacing_s` s of the drive; writes PNGs, truth.json, camera.yml."""
+def render_frames(scenario, out_dir, frames, spacing_s, width, height, D=None, seed=1, start_s=2.0,
+                  detector_params=None):
+    """Renders `frames` images every `spacing_s` s of the drive; writes PNGs, truth.json, camera.yml and the
+    detector's parameters detector.yml (the camera's mounting, then `detector_params` {key: number})."""
     from dkff_localization.sim.render import CameraRenderer
     from dkff_localization.sim.sensors import base_pose
     os.makedirs(out_dir, exist_ok=True)
@@ -139,29 +146,43 @@ def render_frames(scenario, out_dir, frames, spacing_s, width, height, D=None, s
     with open(os.path.join(out_dir, "truth.json"), "w") as fh:
         json.dump({"width": width, "height": height, "frames": truth}, fh)
     write_camera(os.path.join(out_dir, "camera.yml"), K, D, D is not None)
+    # The detector's paint-width test: the camera's height above the road (base_link) and its pitch (down > 0).
+    fs = cv2.FileStorage(os.path.join(out_dir, "detector.yml"), cv2.FILE_STORAGE_WRITE)
+    params = {"camera_height": float(cam.mount.t[2]), "camera_pitch": float(np.arcsin(-cam.mount.R[2, 0]))}
+    params.update(detector_params or {})
+    for key, value in params.items():
+        fs.write(key, float(value))
+    fs.release()
     return files
 
 
 def run_detector(binary, out_dir, files, repeat=3):
-    """CPU per frame (min, median, max) [ms] and the detections per frame: [[(q0, q1), ...], ...]."""
+    """CPU per frame (min, median, max) [ms], the detections per frame: [[(q0, q1), ...], ...], and the segments
+    the paint-width test dropped."""
     csv = os.path.join(out_dir, "detections.csv")
+    params = os.path.join(out_dir, "detector.yml")
     out = subprocess.run([binary, "--camera", os.path.join(out_dir, "camera.yml"), "--repeat", str(repeat),
-                          "--csv", csv] + files, check=True, capture_output=True, text=True).stdout
+                          "--csv", csv] + (["--params", params] if os.path.exists(params) else []) + files,
+                         check=True, capture_output=True, text=True).stdout
     m = re.search(r"min ([\d.]+)\s+median ([\d.]+)\s+max ([\d.]+)", out)
     cpu = tuple(float(x) for x in m.groups())
+    w = re.search(r"rejected by paint width (\d+)", out)
+    rejected = int(w.group(1)) if w else 0
     dets = [[] for _ in files]
     data = np.atleast_2d(np.loadtxt(csv, delimiter=",", skiprows=1)) if os.path.getsize(csv) > 60 else np.zeros((0, 10))
     for row in data:
         if row.size:
             dets[int(row[0])].append((row[3:5].copy(), row[5:7].copy()))
-    return cpu, dets
+    return cpu, dets, rejected
 
 
-def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, height=720, D=None, seed=1):
-    files = render_frames(scenario, out_dir, frames, spacing_s, width, height, D=D, seed=seed)
+def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, height=720, D=None, seed=1,
+             start_s=2.0, detector_params=None):
+    files = render_frames(scenario, out_dir, frames, spacing_s, width, height, D=D, seed=seed, start_s=start_s,
+                          detector_params=detector_params)
     with open(os.path.join(out_dir, "truth.json")) as fh:
         truth = json.load(fh)["frames"]
-    cpu, dets = run_detector(binary, out_dir, files)
+    cpu, dets, rejected = run_detector(binary, out_dir, files)
     tot = np.zeros(4, int)
     lateral, endpoint = [], []
     for tr, dt in zip(truth, dets):
@@ -169,8 +190,8 @@ def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, he
         tot += (c, r, n, f)
         lateral += lat
         endpoint += end
-    return {"frames": frames, "cpu_ms": cpu, "truth": int(tot[0]), "recalled": int(tot[1]),
-            "detections": int(tot[2]), "false": int(tot[3]),
+    return {"frames": frames, "cpu_ms": cpu, "rejected_width": rejected, "truth": int(tot[0]),
+            "recalled": int(tot[1]), "detections": int(tot[2]), "false": int(tot[3]),
             "recall": tot[1] / max(tot[0], 1), "false_rate": tot[3] / max(tot[2], 1),
             "lateral_px": (float(np.median(lateral)) if lateral else float("nan"),
                            float(np.percentile(lateral, 95)) if lateral else float("nan")),
