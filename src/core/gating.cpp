@@ -1,8 +1,7 @@
 // Chi-square quantiles from scratch (regularized incomplete gamma by series / continued fraction,
-// Wilson-Hilferty start, safeguarded Newton) and the Mahalanobis gate.
+// Wilson-Hilferty start, safeguarded Newton) and the gate thresholds.
 #include "dkff_localization/core/gating.h"
 
-#include <Eigen/Cholesky>
 #include <cmath>
 #include <limits>
 
@@ -104,17 +103,6 @@ double chiSquareQuantile(double p, int dof) {
     x = next;
   }
   return x;
-}
-
-bool mahalanobisSquared(const Vector& r, const Matrix& S, double& d2) {
-  const Eigen::Index n = r.size();
-  if (n == 0 || S.rows() != n || S.cols() != n || !r.allFinite() || !S.allFinite()) return false;
-  const Eigen::LLT<Matrix> llt(S);
-  if (llt.info() != Eigen::Success || !(llt.matrixLLT().diagonal().array() > 0.0).all()) return false;
-  const double value = llt.matrixL().solve(r).squaredNorm();
-  if (!std::isfinite(value)) return false;
-  d2 = value;
-  return true;
 }
 
 ChiSquareGate::ChiSquareGate(double probability)

@@ -1,9 +1,10 @@
 // The measurement update of the local filters (information_update.h): eq 19/20 on Eigen types with Eigen's
-// LLT. The products are small (d <= 6 rows, a few columns): lazyProduct evaluates them coefficient-wise
-// instead of through Eigen's blocked matrix-matrix kernel.
+// LLT. The products are small (d <= 6 rows, a few columns): lazyProduct evaluates them coefficient-wise, not
+// through Eigen's blocked matrix-matrix kernel, with compile-time sizes where small (withStaticSizes).
 #include "dkff_localization/core/information_update.h"
 
 #include <cmath>
+#include <type_traits>
 
 #include "dkff_localization/core/consistency_monitor.h"
 
@@ -19,12 +20,23 @@ using SmallMatrix = Eigen::Matrix<double, D, D, Eigen::ColMajor, maxDim(D), maxD
 template <int D>
 using SmallVector = Eigen::Matrix<double, D, 1, Eigen::ColMajor, maxDim(D), 1>;
 
+// f(D, K) (std::integral_constant) with D = d and K = kPadded columns for d = 2, 3 when the measurement was
+// gathered padded (prepare), Eigen::Dynamic for both otherwise.
+template <int N, typename F>
+auto withStaticSizes(Eigen::Index d, bool padded, const F& f) {
+  using Padded = std::integral_constant<int, GatheredMeasurement<N>::kPadded>;
+  if (padded && d == 2) return f(std::integral_constant<int, 2>(), Padded());
+  if (padded && d == 3) return f(std::integral_constant<int, 3>(), Padded());
+  using Dynamic = std::integral_constant<int, Eigen::Dynamic>;
+  return f(Dynamic(), Dynamic());
+}
+
 }  // namespace
 
 template <int N>
 bool GatheredMeasurement<N>::prepare(const Matrix& H, const ConstMatrixRef& R, const Vector& r) {
   const Eigen::Index d = H.rows(), n = H.cols();
-  c_.resize(0);
+  c_.resize(0), padded_ = false;
   if (d < 1 || d > kMaxDim || (N != Eigen::Dynamic && n != N) || R.rows() != d || R.cols() != d ||
       r.size() != d) {
     return false;
@@ -35,52 +47,45 @@ bool GatheredMeasurement<N>::prepare(const Matrix& H, const ConstMatrixRef& R, c
     if (!H.col(col).isZero(0.0)) c_(k++) = static_cast<int>(col);  // a NaN counts as non-zero
   }
   c_.conservativeResize(k);
-  switch (d) {
-    case 2:
-      return whiten<2>(H, R, r);
-    case 3:
-      return whiten<3>(H, R, r);
-    default:
-      return whiten<Eigen::Dynamic>(H, R, r);
-  }
+  padded_ = (d == 2 || d == 3) && k >= 1 && k <= kPadded;
+  return withStaticSizes<N>(d, padded_, [&](auto D, auto K) {
+    return this->template whiten<decltype(D)::value, decltype(K)::value>(H, R, r);
+  });
 }
 
 template <int N>
-template <int D>
+template <int D, int K>
 bool GatheredMeasurement<N>::whiten(const Matrix& H, const ConstMatrixRef& R, const Vector& r) {
   const Eigen::LLT<SmallMatrix<D>> noise(0.5 * (R + R.transpose()));  // R = L L^T
   if (noise.info() != Eigen::Success) return false;
-  // Solved into D-vectors (a solve into a block of W_ would not unroll).
+  // Solved column by column into D-vectors (Eigen unrolls a triangular solve of a vector, not of a matrix).
   const auto L = noise.matrixL();
-  W_.resize(R.rows(), c_.size());
-  for (Eigen::Index j = 0; j < c_.size(); ++j) {
-    const SmallVector<D> W_j = L.solve(SmallVector<D>(H.col(c_(j))));
-    W_.col(j) = W_j;
-  }
-  const SmallVector<D> w = L.solve(SmallVector<D>(r));
-  w_ = w;
+  const Eigen::Index k = c_.size();
+  Block<D, K> W = Block<D, K>::Zero(R.rows(), K == Eigen::Dynamic ? k : K);
+  for (Eigen::Index j = 0; j < k; ++j) W.col(j) = L.solve(SmallVector<D>(H.col(c_(j))));
+  W_ = W;
+  c_.conservativeResize(W.cols());
+  for (Eigen::Index j = k; j < W.cols(); ++j) c_(j) = c_(k - 1);
+  w_ = L.solve(SmallVector<D>(r));
   return W_.allFinite() && w_.allFinite();  // also rejects a non-finite R (its factor is not finite)
 }
 
 template <int N>
 bool GatheredMeasurement<N>::nis(const MatrixN& M, double& d2) const {
-  switch (w_.size()) {
-    case 2:
-      return nisD<2>(M, d2);
-    case 3:
-      return nisD<3>(M, d2);
-    default:
-      return nisD<Eigen::Dynamic>(M, d2);
-  }
+  return withStaticSizes<N>(w_.size(), padded_, [&](auto D, auto K) {
+    return this->template nisDK<decltype(D)::value, decltype(K)::value>(M, d2);
+  });
 }
 
 template <int N>
-template <int D>
-bool GatheredMeasurement<N>::nisD(const MatrixN& M, double& d2) const {
+template <int D, int K>
+bool GatheredMeasurement<N>::nisDK(const MatrixN& M, double& d2) const {
   // S = H M H^T + R in whitened form: L^-1 S L^-T = W M_cc W^T + I, and r^T S^-1 r = w^T (L^-1 S L^-T)^-1 w.
-  const MatrixCC M_cc = M(c_, c_);
-  const MatrixDC WM = W_.lazyProduct(M_cc);
-  const SmallMatrix<D> S_w = SmallMatrix<D>::Identity(w_.size(), w_.size()) + WM.lazyProduct(W_.transpose());
+  const Indices<K> c = c_;
+  const Block<D, K> W = W_;
+  const Block<K, K> M_cc = M(c, c);
+  const Block<D, K> WM = W.lazyProduct(M_cc);
+  const SmallMatrix<D> S_w = SmallMatrix<D>::Identity(W.rows(), W.rows()) + WM.lazyProduct(W.transpose());
   const Eigen::LLT<SmallMatrix<D>> S_llt(S_w);
   if (S_llt.info() != Eigen::Success) return false;
   const double value = S_llt.matrixL().solve(SmallVector<D>(w_)).squaredNorm();
@@ -91,11 +96,20 @@ bool GatheredMeasurement<N>::nisD(const MatrixN& M, double& d2) const {
 
 template <int N>
 void GatheredMeasurement<N>::accumulate(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const {
+  withStaticSizes<N>(w_.size(), padded_, [&](auto D, auto K) {
+    return this->template accumulateDK<decltype(D)::value, decltype(K)::value>(dx, Y, y, r_Rinv_r), true;
+  });
+}
+
+template <int N>
+template <int D, int K>
+void GatheredMeasurement<N>::accumulateDK(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const {
+  const Indices<K> c = c_;
+  const Block<D, K> W = W_;
   r_Rinv_r += w_.squaredNorm();
-  const VectorD w_lin = w_ + W_.lazyProduct(dx(c_));  // L^-1 (r + H dx)
-  const MatrixCC WtW = W_.transpose().lazyProduct(W_);
-  Y(c_, c_) += WtW;
-  y(c_) += W_.transpose().lazyProduct(w_lin);
+  const SmallVector<D> w_lin = w_ + W.lazyProduct(dx(c));  // L^-1 (r + H dx)
+  Y(c, c) += W.transpose().lazyProduct(W);
+  y(c) += W.transpose().lazyProduct(w_lin);
 }
 
 template <int N>

@@ -49,25 +49,6 @@ TEST(ChiSquare, IncompleteGammaKnownValuesAndBadArguments) {
   EXPECT_TRUE(std::isnan(chiSquareQuantile(std::nan(""), 2)));
 }
 
-TEST(Mahalanobis, KnownValueAndInvalidCovariances) {
-  Matrix S(2, 2);
-  S << 4.0, 0.0, 0.0, 1.0;
-  Vector r(2);
-  r << 2.0, 3.0;
-  double d2 = -1.0;
-  ASSERT_TRUE(mahalanobisSquared(r, S, d2));
-  EXPECT_NEAR(d2, 1.0 + 9.0, 1e-14);
-  S << 1.0, 2.0, 2.0, 1.0;  // indefinite
-  EXPECT_FALSE(mahalanobisSquared(r, S, d2));
-  S << 1.0, 0.0, 0.0, std::numeric_limits<double>::infinity();
-  EXPECT_FALSE(mahalanobisSquared(r, S, d2));
-  S.setIdentity();
-  r(0) = std::nan("");
-  EXPECT_FALSE(mahalanobisSquared(r, S, d2));
-  EXPECT_FALSE(mahalanobisSquared(Vector(3), S, d2));  // sizes
-  EXPECT_NEAR(d2, 10.0, 1e-14);                        // untouched on failure
-}
-
 TEST(ChiSquareGate, ThresholdsPerDimensionAndDisabledGate) {
   const ChiSquareGate gate(0.99);
   EXPECT_NEAR(gate.threshold(2), 9.2103, 1e-4);

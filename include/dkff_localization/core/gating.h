@@ -19,10 +19,6 @@ double chiSquareCdf(double x, int dof);
 /// Wilson-Hilferty start refined by Newton steps on P(dof/2, x/2). Returns NaN for arguments out of range.
 double chiSquareQuantile(double p, int dof);
 
-/// Squared Mahalanobis distance r^T S^-1 r via a Cholesky factorization of S. Returns false (d2 untouched)
-/// when S is not symmetric positive definite or r/S hold non-finite values.
-bool mahalanobisSquared(const Vector& r, const Matrix& S, double& d2);
-
 /// Gate thresholds for one probability, cached per dimension. probability <= 0 disables the gate.
 class ChiSquareGate {
  public:

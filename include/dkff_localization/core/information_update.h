@@ -24,6 +24,8 @@ class GatheredMeasurement {
   using MatrixN = Eigen::Matrix<double, N, N>;
   using VectorN = Eigen::Matrix<double, N, 1>;
   static constexpr int kMaxDim = kMaxMeasurementDimension;
+  /// d = 2, 3 and at most this many non-zero columns: H_c is padded to it (compile-time sizes).
+  static constexpr int kPadded = N == Eigen::Dynamic || N > 8 ? 8 : N;
 
   /// Gathers H's non-zero columns and whitens H_c and r with R's Cholesky factor. False when R (symmetrized)
   /// is not positive definite, H, R or r hold non-finite values, or the sizes disagree.
@@ -35,21 +37,29 @@ class GatheredMeasurement {
   void accumulate(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const;
 
  private:
-  using Columns = Eigen::Matrix<int, Eigen::Dynamic, 1, Eigen::ColMajor, N, 1>;
-  using MatrixDC = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxDim, N>;
-  using MatrixCC = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, N, N>;
-  using VectorD = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxDim, 1>;
+  // R x C blocks and K column indices (Eigen::Dynamic: at most N).
+  template <int R, int C>
+  using Block = Eigen::Matrix<double, R, C, Eigen::ColMajor, R == Eigen::Dynamic ? N : R,
+                              C == Eigen::Dynamic ? N : C>;
+  template <int K>
+  using Indices = Eigen::Matrix<int, K, 1, Eigen::ColMajor, K == Eigen::Dynamic ? N : K, 1>;
+  using MatrixDC = Block<Eigen::Dynamic, Eigen::Dynamic>;
+  using VectorD = Block<Eigen::Dynamic, 1>;
 
-  // prepare() and nis() with d a compile-time constant D for d = 2, 3 (camera points and lines, GPS, IMU:
-  // Eigen then unrolls the small factorizations and solves), D = Eigen::Dynamic otherwise.
-  template <int D>
+  // The three steps with d = D and K = kPadded columns (zero columns pad H_c) as compile-time constants for
+  // d = 2, 3 and k <= kPadded (cameras, GPS, IMU: Eigen unrolls the small products and factorizations instead
+  // of looping over run-time sizes), D = K = Eigen::Dynamic otherwise.
+  template <int D, int K>
   bool whiten(const Matrix& H, const ConstMatrixRef& R, const Vector& r);
-  template <int D>
-  bool nisD(const MatrixN& M, double& d2) const;
+  template <int D, int K>
+  bool nisDK(const MatrixN& M, double& d2) const;
+  template <int D, int K>
+  void accumulateDK(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const;
 
-  Columns c_;   // the columns where H is non-zero, ascending
-  MatrixDC W_;  // L^-1 H_c
-  VectorD w_;   // L^-1 r
+  bool padded_ = false;        // c_ and W_ padded to kPadded columns (the last column repeated, W_ zero)
+  Indices<Eigen::Dynamic> c_;  // the columns where H is non-zero, ascending
+  MatrixDC W_;                 // L^-1 H_c
+  VectorD w_;                  // L^-1 r
 };
 
 /// The local posterior of eq 19/20 from the information increments (Y, y) at the prior (m, M):
