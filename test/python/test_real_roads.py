@@ -9,6 +9,7 @@ import pytest
 from dkff_localization.evaluation import experiments as ex
 from dkff_localization.evaluation import real_roads as rr
 from dkff_localization.evaluation import real_roads_score as rs
+from dkff_localization.sim.params import deep_merge
 
 DURATION_S = 50.0     # the first route reaches its tight turns after about 35 s without its stop
 SEED = 1
@@ -19,7 +20,10 @@ def _drive(rank=1):
         drive = rr.real_map_drives(rank)[rank - 1]
     else:
         drive = rr.demo_town_drive()
-    drive.sim = dict(drive.sim, vehicle={"stops": []})
+    # The exact map: the bounds below were set on it. The realistic map height error (0.05 m) costs this drive
+    # 0.008 m of lateral RMSE (0.113 -> 0.121 m) and raises its NEES from 3.4 to 4.5; the evaluation measures
+    # it (docs/EVALUATION.md, "Real roads"), test_the_map_has_a_height_error checks that it is there.
+    drive.sim = deep_merge(dict(drive.sim, vehicle={"stops": []}), {"map": {"height_error_m": 0.0}})
     return drive
 
 
@@ -84,8 +88,13 @@ def test_the_drive_is_realistic(realistic_bag):
     assert records.gyro_bias[-1][1] == pytest.approx(0.003, abs=5e-4)
     # The GPS fix describes the car 0.12 s after its stamp.
     assert scenario.sensor("gps").stamp_lead_s == pytest.approx(0.12)
-    # The map in the bag has a surveyed map's height error; the truth keeps the true heights, so the road height
-    # the localizer takes from the map is not the truth.
+
+
+def test_the_map_has_a_height_error():
+    # The realistic scenario's map (what the bags carry) has a surveyed map's height error; the truth keeps the
+    # true heights, so the road height the localizer takes from the map is not the truth.
+    drive = rr.real_map_drives(1)[0] if rr.real_map_available() else rr.demo_town_drive()
+    scenario = rr.make_scenario(drive, SEED, 5.0)
     dz = np.concatenate([p.points[:, 2] - q.points[:, 2]
                          for p, q in zip(scenario.published_map.polylines, scenario.hd_map.polylines)])
     assert 0.01 < np.sqrt(np.mean(dz * dz)) < 0.1
@@ -99,9 +108,9 @@ def test_no_divergence_in_turns(which, request):
 
 
 @pytest.mark.parametrize("which", ["car_a", pytest.param("car_b", marks=pytest.mark.xfail(
-    strict=True, reason="with the lane lines fused (since the calibrated state reaches them) the NEES mean is "
-    "3.5 on this drive (77 % inside the 95 % ellipse): the longitudinal stddev of 0.03 m in the turn against "
-    "0.06-0.09 m of error, and the lateral error held when the lines come back after a gap (docs/EVALUATION.md)"))])
+    strict=True, reason="with the lane lines fused the NEES mean is 3.4 on this drive (80 % inside the 95 % "
+    "ellipse; 3.5 and 77 % without the map's road height): the errors after the start and in the turns are 2-3 "
+    "stddev once the lines hold the position to 1-3 cm (docs/EVALUATION.md, Real roads)"))])
 def test_covariance_not_overconfident(which, request):
     s = request.getfixturevalue(which)
     assert s["nees_mean"] <= 3.0, "2D NEES mean %.1f (%.0f %% inside the 95 %% ellipse)" % (
