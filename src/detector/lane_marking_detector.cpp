@@ -16,6 +16,10 @@ namespace detector {
 
 namespace {
 
+// A run is cut by a cap when it is narrower than the width fitted along its chain by more than this (run widths
+// are whole pixels and the threshold makes the edges jitter by about a pixel).
+constexpr double kCapTolerancePx = 2.0, kCapToleranceFraction = 0.1;
+
 void require(bool ok, const std::string& field, const std::string& problem) {
   if (!ok) throw std::invalid_argument(field + ": " + problem);
 }
@@ -32,14 +36,35 @@ struct Chain {
 /// A straight piece: rectified points with their input-image counterparts, and its fit.
 struct Piece {
   std::vector<cv::Point2d> rect, raw;
+  std::vector<cv::Point2d> tips;  ///< rectified outermost centres of end-cap runs left out of the fit (trimCaps)
   LineFit fit;
   double width_px = 0.0;  ///< mean paint run length (the stripe's width along the run axis)
   bool alive = true;
 };
 
+/// Paint is brighter than the asphalt on both sides of it, at about its own width: the darkest level of each side
+/// (from kSideGapPx beyond the run's edge, past the blur, over the run's width) is a background, and the run's
+/// peak must stand out against the brighter of the two. The opening's background is the darkest level within the
+/// whole element instead, so asphalt lit between a shadow and a thin dark line near it (a crack, a distant
+/// shadow's rim, a vehicle's contact shadow) passed it: beyond the thin line is the same lit asphalt. The darkest
+/// level, not a median: a side may hold another marking (a double line, a crossing stop line).
+constexpr int kSideGapPx = 2;
+
+bool brighterThanBothSides(const uint8_t* g, int cols, int start, int end, const DetectorParams& p) {
+  const int side = std::max(end - start, 3);
+  int peak = 0, left = 255, right = 255;  // a side beyond the image border counts as dark (0)
+  for (int c = start; c < end; ++c) peak = std::max(peak, static_cast<int>(g[c]));
+  const int l0 = std::max(0, start - kSideGapPx - side), l1 = start - kSideGapPx;
+  const int r0 = end + kSideGapPx, r1 = std::min(cols, end + kSideGapPx + side);
+  for (int c = l0; c < l1; ++c) left = std::min(left, static_cast<int>(g[c]));
+  for (int c = r0; c < r1; ++c) right = std::min(right, static_cast<int>(g[c]));
+  const int background = std::max(l0 < l1 ? left : 0, r0 < r1 ? right : 0);
+  return peak - background > std::max(p.min_contrast, p.min_relative_contrast * background);
+}
+
 /// Paint runs of each row of `tophat` where `mask` is set, linked into chains. `transposed`: the row index is
 /// the image column (the vertical pass), the run axis the image row. `offset` adds the ROI's first image row.
-void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, int offset,
+void extractChains(const cv::Mat& image, const cv::Mat& tophat, const cv::Mat& mask, bool transposed, int offset,
                    const DetectorParams& p, std::vector<std::vector<cv::Point2d>>& out,
                    std::vector<std::vector<float>>& out_widths) {
   std::vector<Chain> chains;
@@ -54,6 +79,7 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
   for (int r = 0; r < mask.rows; ++r) {
     const uint8_t* m = mask.ptr<uint8_t>(r);
     const uint8_t* t = tophat.ptr<uint8_t>(r);
+    const uint8_t* g = image.ptr<uint8_t>(r);
     runs.clear();
     for (int c = 0; c < mask.cols;) {
       if (!m[c]) {
@@ -70,7 +96,10 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
       const int len = c - start;
       // A run cut by the image (ROI) border has a biased centre: the marking's end cap, not its middle.
       const bool cut = start == 0 || c == mask.cols;
-      if (len >= p.min_run_px && len <= max_run && w > 0.0 && !cut) runs.push_back({start, c, wc / w});
+      if (len >= p.min_run_px && len <= max_run && w > 0.0 && !cut &&
+          brighterThanBothSides(g, mask.cols, start, c, p)) {
+        runs.push_back({start, c, wc / w});
+      }
     }
     // A chain continues with a run only when they overlap one to one; splits and joins start new chains.
     std::vector<int> chain_overlaps(active.size(), 0);
@@ -133,6 +162,47 @@ void extractChains(const cv::Mat& tophat, const cv::Mat& mask, bool transposed, 
   }
 }
 
+/// Runs at the ends of a chain that an end cap (or an occluder's edge) cuts short: only [front, back) are whole
+/// cross-sections of the marking. A stripe's edges are straight, so on a straight stretch its run width is
+/// affine in the row (1/depth is); fitted over the middle half of the chain, runs at either end narrower than the
+/// fit by more than kCapTolerance are cut by a cap not parallel to the run axis, and their centres slide towards
+/// the cap's corner (up to half the width off the centre line, the "spur" of an obliquely cut dash).
+void trimCaps(const std::vector<cv::Point2d>& raw, const std::vector<float>& widths, bool transposed, int& front,
+              int& back) {
+  const int n = static_cast<int>(raw.size());
+  front = 0;
+  back = n;
+  if (n < 8) return;
+  double s1 = 0, sr = 0, sw = 0, srr = 0, srw = 0;
+  for (int i = n / 4; i < n - n / 4; ++i) {
+    const double r = transposed ? raw[i].x : raw[i].y, w = widths[i];
+    s1 += 1;
+    sr += r;
+    sw += w;
+    srr += r * r;
+    srw += r * w;
+  }
+  const double det = s1 * srr - sr * sr;
+  const double slope = det > 1e-9 ? (s1 * srw - sr * sw) / det : 0.0, offset = (sw - slope * sr) / s1;
+  auto cut = [&](int i) {
+    const double expected = offset + slope * (transposed ? raw[i].x : raw[i].y);
+    return widths[i] < expected - std::max(kCapTolerancePx, kCapToleranceFraction * expected);
+  };
+  while (front < n / 4 && cut(front)) ++front;
+  while (back > n - n / 4 && cut(back - 1)) --back;
+}
+
+/// The piece's ends moved out to its caps: a cap runs from the last whole run's corner to the tip (the outermost
+/// cut run's centre lies near it), and the centre line ends half way between them along the line.
+void extendToTips(Piece& piece) {
+  LineFit& f = piece.fit;
+  for (const auto& tip : piece.tips) {
+    const double t = (tip - f.centroid).dot(f.direction);
+    if (t > f.t_max) f.t_max = 0.5 * (f.t_max + t);
+    if (t < f.t_min) f.t_min = 0.5 * (f.t_min + t);
+  }
+}
+
 /// Whether pieces a and b lie on one line with a small gap between them.
 bool collinear(const Piece& a, const Piece& b, const DetectorParams& p) {
   if (std::abs(a.fit.direction.dot(b.fit.direction)) < std::cos(p.merge_angle_rad)) return false;
@@ -166,6 +236,8 @@ void mergePieces(std::vector<Piece>& pieces, const DetectorParams& p) {
         pieces[i].rect = std::move(rect);
         pieces[i].raw = std::move(raw);
         pieces[i].fit = f;
+        pieces[i].tips.insert(pieces[i].tips.end(), pieces[j].tips.begin(), pieces[j].tips.end());
+        extendToTips(pieces[i]);
         pieces[j].alive = false;
         merged = true;
       }
@@ -268,12 +340,13 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
     cv::max(threshold, cv::Scalar(p.min_contrast), threshold);
     cv::compare(tophat, threshold, mask, cv::CMP_GT);
     if (pass == 0) {
-      extractChains(tophat, mask, false, top, p, chains_rows, widths_rows);
+      extractChains(roi, tophat, mask, false, top, p, chains_rows, widths_rows);
     } else {
-      cv::Mat tophat_t, mask_t;
+      cv::Mat roi_t, tophat_t, mask_t;
+      cv::transpose(roi, roi_t);
       cv::transpose(tophat, tophat_t);
       cv::transpose(mask, mask_t);
-      extractChains(tophat_t, mask_t, true, top, p, chains_cols, widths_cols);
+      extractChains(roi_t, tophat_t, mask_t, true, top, p, chains_cols, widths_cols);
     }
   }
 
@@ -289,14 +362,23 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
         cv::Mat P(camera.P), K(camera.K), R(camera.R);
         cv::undistortPoints(raw, rect, K, camera.D, R, P);
       }
+      int front, back;
+      trimCaps(raw, widths[c], pass == 1, front, back);
       std::vector<std::pair<int, int>> spans;
-      splitStraight(rect, 0, static_cast<int>(rect.size()), p.split_tolerance_px, p.min_points, spans);
+      splitStraight(rect, front, back, p.split_tolerance_px, p.min_points, spans);
       for (const auto& [b, e] : spans) {
         Piece piece;
         piece.fit = fitLine(rect, b, e);
         if (piece.fit.n == 0) continue;
-        // Each pass keeps its own orientations, so that a diagonal marking is reported once.
-        const bool steep = std::abs(piece.fit.direction.y) >= std::abs(piece.fit.direction.x);
+        if (b == front && front > 0) piece.tips.push_back(rect.front());
+        if (e == back && back < static_cast<int>(rect.size())) piece.tips.push_back(rect.back());
+        extendToTips(piece);
+        // Each pass keeps its own orientations, so that a diagonal marking is reported once: the one whose
+        // element is longer against the run it cuts through a stripe at this angle (w / |dir.y| along the rows,
+        // w / |dir.x| along the columns). Near its element's length a run's opening rises into the paint and the
+        // run breaks into halves whose centres are off the centre line.
+        const bool steep = std::abs(piece.fit.direction.y) * p.max_marking_width_px >=
+                           std::abs(piece.fit.direction.x) * p.max_marking_height_px;
         if (steep != (pass == 0)) continue;
         piece.rect.assign(rect.begin() + b, rect.begin() + e);
         piece.raw.assign(raw.begin() + b, raw.begin() + e);
