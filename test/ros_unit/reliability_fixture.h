@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <GeographicLib/LocalCartesian.hpp>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -172,6 +173,21 @@ class ReliabilityTest : public ::testing::Test {
     EXPECT_TRUE(setPose(10.0, 0.0, 0.0, 0.0, 0.5));
     drive(truth, 10.0, until_s);
     return truth;
+  }
+
+  /// Drives `truth` over [t0, t1) with GPS (no lidar) and counts the estimates that are confidently wrong:
+  /// off by more than 3 sigma + 0.5 m. worst_m: the largest error.
+  int confidentlyWrongWhileDriving(Vehicle& truth, double t0_s, double t1_s, double* worst_m = nullptr) {
+    int count = 0;
+    double worst = 0.0;
+    drive(truth, t0_s, t1_s, true, false, [&](double t) {
+      double e = 0.0, sd = 0.0;
+      error(t, truth, e, sd);
+      if (e > 3.0 * sd + 0.5) ++count;
+      worst = std::max(worst, e);
+    });
+    if (worst_m) *worst_m = worst;
+    return count;
   }
 
   /// Horizontal error [m] and horizontal position stddev [m] at t_s.

@@ -32,14 +32,8 @@ TEST_F(ReliabilityTest, AfterATotalOutageWithATurnTheLostHeadingIsReinitializedF
     ASSERT_TRUE(core_->estimate(40.0, x, P));
     EXPECT_GT(std::sqrt(P(core_->stateIndex().yaw, core_->stateIndex().yaw)), 1.0);  // the heading is unknown
     truth.w = 0.0;
-    int confidently_wrong = 0;
     double worst_m = 0.0;
-    drive(truth, 40.0, 70.0, true, false, [&](double t) {
-      double e = 0.0, sd = 0.0;
-      error(t, truth, e, sd);
-      if (e > 3.0 * sd + 0.5) ++confidently_wrong;
-      worst_m = std::max(worst_m, e);
-    });
+    const int confidently_wrong = confidentlyWrongWhileDriving(truth, 40.0, 70.0, &worst_m);
     double e = 0.0, sd = 0.0;
     error(70.0, truth, e, sd);
     if (!guard) {  // what the guard prevents: confidently wrong for most of the 30 s after the cut
@@ -84,14 +78,8 @@ TEST_F(ReliabilityTest, TheHoleInABacklogDeliveredAfterALinkCutIsASilence) {
   EXPECT_EQ(core_->inputStats(1).waiting, 15u);  // the 15 messages after the hole wait, the odometry's ...
   EXPECT_EQ(core_->inputStats(2).waiting, 15u);  // ... and the IMU's, after the IMU's older ones were fused
   truth.w = 0.0;
-  int confidently_wrong = 0;
   double worst_m = 0.0;
-  drive(truth, 40.0, 60.0, true, false, [&](double t) {
-    double e = 0.0, sd = 0.0;
-    error(t, truth, e, sd);
-    if (e > 3.0 * sd + 0.5) ++confidently_wrong;
-    worst_m = std::max(worst_m, e);
-  });
+  const int confidently_wrong = confidentlyWrongWhileDriving(truth, 40.0, 60.0, &worst_m);
   EXPECT_EQ(confidently_wrong, 0) << "worst " << worst_m << " m\n" << log_;
   EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
   EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
@@ -120,14 +108,8 @@ TEST_F(ReliabilityTest, AStreamOfSteeringAnglesIsNoEndOfTheSilence) {
   }
   core_->update(40.0);
   truth.w = 0.0;
-  int confidently_wrong = 0;
   double worst_m = 0.0;
-  drive(truth, 40.0, 60.0, true, false, [&](double t) {
-    double e = 0.0, sd = 0.0;
-    error(t, truth, e, sd);
-    if (e > 3.0 * sd + 0.5) ++confidently_wrong;
-    worst_m = std::max(worst_m, e);
-  });
+  const int confidently_wrong = confidentlyWrongWhileDriving(truth, 40.0, 60.0, &worst_m);
   EXPECT_EQ(confidently_wrong, 0) << "worst " << worst_m << " m\n" << log_;
   EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
   EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
@@ -159,12 +141,8 @@ TEST_F(ReliabilityTest, ADirectHeadingMeasurementReinitializesTheLostHeading) {
   double e = 0.0, sd = 0.0;
   error(40.02, truth, e, sd);
   EXPECT_GT(sd, 10.0);  // the position is as unknown as before
-  int confidently_wrong = 0;
-  drive(truth, 40.02, 60.0, true, false, [&](double t) {
-    error(t, truth, e, sd);
-    if (e > 3.0 * sd + 0.5) ++confidently_wrong;
-  });
-  EXPECT_EQ(confidently_wrong, 0) << log_;
+  EXPECT_EQ(confidentlyWrongWhileDriving(truth, 40.02, 60.0), 0) << log_;
+  error(60.0, truth, e, sd);
   EXPECT_LT(e, 1.0);
   EXPECT_EQ(core_->inputStats(0).reinitializations, 0u) << log_;  // no GPS track was needed
   EXPECT_EQ(core_->inputStats(1).waiting, 1u) << log_;
