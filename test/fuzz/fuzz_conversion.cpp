@@ -182,7 +182,8 @@ void addMessage(FuzzInput& in, dl::LocalizerCore& lc, double now_s) {
       lc.addGps(i, m, now_s);
       break;
     }
-    case dl::InputType::kOdometry: {
+    case dl::InputType::kOdometry:
+    case dl::InputType::kMapRoadHeight: {  // the map's road height is fed by its odometry input's messages
       nav_msgs::Odometry m;
       setHeader(in, m.header, now_s, "odom");
       m.child_frame_id = in.flag() ? "base_link" : randomFrame(in);
@@ -190,7 +191,8 @@ void addMessage(FuzzInput& in, dl::LocalizerCore& lc, double now_s) {
       m.twist.twist.linear.y = coord(in, -1, 1);
       m.twist.twist.angular.z = coord(in, -1, 1);
       fillCovariance(in, m.twist.covariance, 6, 0.1);
-      lc.addOdometry(i, m, now_s);
+      if (type == dl::InputType::kOdometry) lc.addOdometry(i, m, now_s);
+      if (type == dl::InputType::kMapRoadHeight) lc.addMapRoadHeight(i, m, now_s);
       break;
     }
     case dl::InputType::kImu: {
