@@ -190,6 +190,18 @@ class ReliabilityTest : public ::testing::Test {
     return count;
   }
 
+  /// A silence of [30 s, 40 s): the vehicle slows from 10 to 6 m/s and turns by 1.5 rad (a corner) while
+  /// the prediction keeps going straight at 10 m/s; the yaw stddev at 40 s, then straight on again.
+  double silentCorner(Vehicle& truth) {
+    truth.v = 6.0, truth.w = 0.15;
+    for (double t = 30.0; t < 40.0; t += 0.02) truth.step(0.02), core_->update(t);
+    core::Vector x;
+    core::Matrix P;
+    EXPECT_TRUE(core_->estimate(40.0, x, P));
+    truth.w = 0.0;
+    return std::sqrt(P(core_->stateIndex().yaw, core_->stateIndex().yaw));
+  }
+
   /// Horizontal error [m] and horizontal position stddev [m] at t_s.
   void error(double t_s, const Vehicle& truth, double& error_m, double& stddev_m) const {
     core::Vector x;

@@ -23,15 +23,7 @@ TEST_F(ReliabilityTest, AfterATotalOutageWithATurnTheLostHeadingIsReinitializedF
     tree_["robustness"]["max_heading_stddev"] = guard ? 0.5 : 0.0;
     log_.clear(), errors_.clear();
     Vehicle truth = start(30.0, false);
-    // The silence: the vehicle slows from 10 to 6 m/s and turns by 1.5 rad (a corner), the prediction keeps
-    // going straight at 10 m/s.
-    truth.v = 6.0, truth.w = 0.15;
-    for (double t = 30.0; t < 40.0; t += 0.02) truth.step(0.02), core_->update(t);
-    core::Vector x;
-    core::Matrix P;
-    ASSERT_TRUE(core_->estimate(40.0, x, P));
-    EXPECT_GT(std::sqrt(P(core_->stateIndex().yaw, core_->stateIndex().yaw)), 1.0);  // the heading is unknown
-    truth.w = 0.0;
+    EXPECT_GT(silentCorner(truth), 1.0);  // the heading is unknown
     double worst_m = 0.0;
     const int confidently_wrong = confidentlyWrongWhileDriving(truth, 40.0, 70.0, &worst_m);
     double e = 0.0, sd = 0.0;
@@ -125,13 +117,9 @@ TEST_F(ReliabilityTest, ADirectHeadingMeasurementReinitializesTheLostHeading) {
   tree_["inputs"][2]["use_orientation_yaw"] = true;
   imu_orientation_ = true;
   Vehicle truth = start(30.0, false);
-  truth.v = 6.0, truth.w = 0.15;
-  for (double t = 30.0; t < 40.0; t += 0.02) truth.step(0.02), core_->update(t);
+  ASSERT_GT(silentCorner(truth), 1.0);
   core::Vector x;
   core::Matrix P;
-  ASSERT_TRUE(core_->estimate(40.0, x, P));
-  ASSERT_GT(std::sqrt(P(core_->stateIndex().yaw, core_->stateIndex().yaw)), 1.0);
-  truth.w = 0.0;
   drive(truth, 40.0, 40.02, false, false);  // one IMU and one odometry message, no GPS
   EXPECT_EQ(core_->inputStats(2).reinitializations, 1u) << log_;
   EXPECT_EQ(core_->inputStats(1).waiting, 1u) << log_;  // the odometry before it waited, not the later ones

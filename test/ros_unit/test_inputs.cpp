@@ -43,6 +43,17 @@ class InputsTest : public ::testing::Test {
     state_ = core::Vector::Zero(ctx_.idx.size);
   }
 
+  /// camera_optical, 1.5 m ahead and 1.4 m up: z forward, x right, y down = base rotated by Rz(-90) Rx(-90).
+  void addCameraOpticalFrame() {
+  geometry_msgs::TransformStamped t = staticTf("base_link", "camera_optical", 1.5, 0.0, 1.4);
+  const Eigen::Quaterniond q(core::Matrix3((core::Matrix3() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished()));
+  t.transform.rotation.w = q.w();
+  t.transform.rotation.x = q.x();
+  t.transform.rotation.y = q.y();
+  t.transform.rotation.z = q.z();
+  tf_.setTransform(t, "test", true);
+  }
+
   sensor_msgs::NavSatFix fix() const {
     sensor_msgs::NavSatFix f;
     f.header.frame_id = "gps";
@@ -300,14 +311,7 @@ TEST_F(InputsTest, CameraInfoValidation) {
 }
 
 TEST_F(InputsTest, CameraLinesNeedCameraInfoAndGiveOneCandidatePerMapId) {
-  // camera_optical: z forward, x right, y down = base rotated by Rz(-90) Rx(-90).
-  geometry_msgs::TransformStamped t = staticTf("base_link", "camera_optical", 1.5, 0.0, 1.4);
-  const Eigen::Quaterniond q(core::Matrix3((core::Matrix3() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished()));
-  t.transform.rotation.w = q.w();
-  t.transform.rotation.x = q.x();
-  t.transform.rotation.y = q.y();
-  t.transform.rotation.z = q.z();
-  tf_.setTransform(t, "test", true);
+  addCameraOpticalFrame();
   ctx_.map = std::make_shared<MapSnapshot>(testMap());
   ctx_.state = &state_;
   ImageLineArray a;
@@ -337,13 +341,7 @@ TEST_F(InputsTest, CameraLinesNeedCameraInfoAndGiveOneCandidatePerMapId) {
 }
 
 TEST_F(InputsTest, CoincidentPolylinesAreOneCameraLineCandidate) {
-  geometry_msgs::TransformStamped t = staticTf("base_link", "camera_optical", 1.5, 0.0, 1.4);
-  const Eigen::Quaterniond q(core::Matrix3((core::Matrix3() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished()));
-  t.transform.rotation.w = q.w();
-  t.transform.rotation.x = q.x();
-  t.transform.rotation.y = q.y();
-  t.transform.rotation.z = q.z();
-  tf_.setTransform(t, "test", true);
+  addCameraOpticalFrame();
   ctx_.intrinsics = core::PinholeIntrinsics{1000, 1000, 640, 360, 1280, 720};
   ctx_.state = &state_;
   // 1001 and a second linestring on the same paint 2 mm beside it (two lanelets' bounds); then the second one
