@@ -21,6 +21,7 @@
 #include "dkff_localization/ros/input_channel.h"
 #include "dkff_localization/ros/input_registry.h"
 #include "dkff_localization/ros/time_offset_seeds.h"
+#include "estimate_csv.h"
 
 namespace dkff_localization {
 namespace replay {
@@ -46,10 +47,6 @@ class CpuTimer {
   double* total_;
   double start_;
 };
-
-double yawOf(const geometry_msgs::Quaternion& q) {
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
 
 const char* kHdMapType = "dkff_localization/HdMap";
 
@@ -121,11 +118,7 @@ ReplayResult BagReplay::run() {
   if (!options_.estimate_csv.empty()) {
     estimate_csv_ = std::fopen(options_.estimate_csv.c_str(), "w");
     if (estimate_csv_ == nullptr) throw std::runtime_error(options_.estimate_csv + ": cannot write");
-    std::fprintf(estimate_csv_, "stamp_s,x_m,y_m,z_m,yaw_rad");
-    for (int r = 0; r < 6; ++r) {
-      for (int c = 0; c < 6; ++c) std::fprintf(estimate_csv_, ",cov_%d%d", r, c);
-    }
-    std::fprintf(estimate_csv_, "\n");
+    writeEstimateCsvHeader(estimate_csv_);
   }
   if (!options_.status_csv.empty()) {
     status_csv_ = std::fopen(options_.status_csv.c_str(), "w");
@@ -153,6 +146,8 @@ ReplayResult BagReplay::run() {
       !writeTimeOffsetSeeds(*core_, params_.time_offsets_file, t_end, &error)) {
     throw std::runtime_error("time offsets not saved: " + error);
   }
+  result_.epochs = core_->dkffStatistics().epochs;
+  result_.refilters = core_->dkffStatistics().refilters;
   result_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return result_;
 }
@@ -287,13 +282,7 @@ void BagReplay::emitOutputs(double t_s) {
   }
   if (!have_estimate) return;
   ++result_.estimates;
-  if (estimate_csv_ != nullptr) {
-    const auto& p = odom.pose.pose.position;
-    std::fprintf(estimate_csv_, "%.9f,%.6f,%.6f,%.6f,%.9f", odom.header.stamp.toSec(), p.x, p.y, p.z,
-                 yawOf(odom.pose.pose.orientation));
-    for (double c : odom.pose.covariance) std::fprintf(estimate_csv_, ",%.9g", c);
-    std::fprintf(estimate_csv_, "\n");
-  }
+  if (estimate_csv_ != nullptr) writeEstimateRow(estimate_csv_, odom);
 }
 
 }  // namespace replay

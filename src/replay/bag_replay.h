@@ -39,6 +39,8 @@ struct ReplayResult {
   double core_s = 0.0;          ///< [s] CPU spent inside LocalizerCore (messages, update, outputs); time_core
   std::size_t messages = 0;     ///< input messages given to the localizer
   std::size_t estimates = 0;    ///< odometry/filtered outputs
+  std::uint64_t epochs = 0;     ///< fusion epochs run (re-filtered ones counted again)
+  std::uint64_t refilters = 0;  ///< rewinds for out-of-order measurements
   bool had_map = false;
 };
 

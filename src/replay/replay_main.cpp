@@ -128,14 +128,17 @@ int main(int argc, char** argv) {
   const double factor = r.wall_s > 0.0 ? r.bag_duration_s / r.wall_s : 0.0;
   char core[64] = "";
   if (options.time_core) std::snprintf(core, sizeof(core), ", %.3f s CPU in the localizer", r.core_s);
-  std::printf("dkff_replay: %.1f s of bag in %.3f s wall (%.0fx real time)%s; %zu input messages, %zu estimates%s\n",
+  std::printf("dkff_replay: %.1f s of bag in %.3f s wall (%.0fx real time)%s; %zu input messages, %zu estimates, "
+              "%llu fusion epochs (%llu rewinds)%s\n",
               r.bag_duration_s, r.wall_s, factor, core, r.messages, r.estimates,
+              static_cast<unsigned long long>(r.epochs), static_cast<unsigned long long>(r.refilters),
               r.had_map ? "" : " (no HdMap: map inputs unused)");
   if (!summary_path.empty()) {
     std::ofstream f(summary_path);
     f << "{\"bag_duration_s\": " << r.bag_duration_s << ", \"wall_s\": " << r.wall_s
       << ", \"core_cpu_s\": " << r.core_s << ", \"real_time_factor\": " << factor
-      << ", \"messages\": " << r.messages << ", \"estimates\": " << r.estimates
+      << ", \"messages\": " << r.messages << ", \"estimates\": " << r.estimates << ", \"epochs\": " << r.epochs
+      << ", \"refilters\": " << r.refilters
       << ", \"had_map\": " << (r.had_map ? "true" : "false") << "}\n";
     if (!f) return fail(summary_path + ": cannot write");
   }
