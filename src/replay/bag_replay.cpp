@@ -263,7 +263,9 @@ void BagReplay::emitOutputs(double t_s) {
     core_->update(t_s);
     // The status is built only for a reader: the output bag, or the status CSV when a row is due.
     if (writing_bag_ || (status_csv_ != nullptr && t_s >= next_status_s_)) status = core_->filterStatus(stamp);
-    have_estimate = core_->odometry(t_s, odom);
+    // The estimate (a prediction to t_s and its covariance) likewise: without the CSV or the output bag only
+    // the ticks with an estimate are counted (update() resets a non-finite one).
+    have_estimate = writing_bag_ || estimate_csv_ != nullptr ? core_->odometry(t_s, odom) : core_->initialized();
   }
   if (writing_bag_) {
     out_->write(status_topic_, stamp, status);
