@@ -90,6 +90,8 @@ def _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_
         queue_size=100000)
     status = []
     rospy.Subscriber(node + "/local_filters", LocalFilterStatusArray, status.append, queue_size=100)
+    clocks = []  # the /clock stamps seen [s]: rosbag play publishes none while it is behind its schedule
+    rospy.Subscriber("/clock", Clock, lambda m: clocks.append(m.clock.to_sec()), queue_size=10000)
     topics = [t for t in config_topics([config_path])]
     messages, t_begin, t_end = bag_inputs(bag_path, topics)
     process = "/dkff_localization_manager" if nodelet else node
@@ -120,26 +122,28 @@ def _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_
         perf = subprocess.Popen(["perf", "record", "-q", "-F", "999", "--call-graph", "dwarf,16384", "-p", str(pid),
                                  "-o", perf_path], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         time.sleep(1.0)
-    cpu0, wall0 = cpu_s(pid), time.monotonic()
+    cpu0, wall0, clocks_before = cpu_s(pid), time.monotonic(), len(clocks)
     subprocess.run(["rosbag", "play", "--clock", "-q", "-d", str(PLAY_DELAY_S), "-r", str(rate),
                     "--hz", str(clock_hz), "--queue", str(play_queue), bag_path], check=True, timeout=3600,
                    stdout=subprocess.DEVNULL)
     play_wall = time.monotonic() - wall0 - PLAY_DELAY_S
     time.sleep(SETTLE_S)
     play_cpu = cpu_s(pid) - cpu0
+    play_clocks = clocks[clocks_before:]
     if perf:
         perf.send_signal(signal.SIGINT)  # the perf this function started: it writes its file and ends
         perf.wait(timeout=120)
     final = [o for o in outputs if o[0] <= t_end + 1e-6]
-    # One more tick past the status period: the counters of the whole bag in a last ~local_filters.
+    # Ticks past the status period: the counters of the whole bag in a last ~local_filters, and outputs at the
+    # same stamps (t_end + 1.0, 1.1, ... s) in every run: the estimate of the whole bag, even when /clock lagged
+    # behind the messages during the play and few outputs came.
     clock = rospy.Publisher("/clock", Clock, queue_size=10)
     _wait(lambda: clock.get_num_connections() > 0, 10.0, "the localizer did not subscribe to /clock again")
-    n_status = len(status)
     for k in range(20):
         clock.publish(Clock(rospy.Time.from_sec(t_end + 1.0 + 0.1 * k)))
         time.sleep(0.1)
-        if len(status) > n_status:
-            break
+    time.sleep(0.5)
+    after = [o for o in outputs if o[0] > t_end + 1e-6]
     rospy.signal_shutdown("benchmark done")
     filters = {}
     if status:
@@ -154,7 +158,10 @@ def _measure(bag_path, config_path, rate, idle_s, clock_hz, nodelet, node, perf_
             "play_cpu_s": play_cpu, "play_wall_s": play_wall,
             "clocked_wall_s": clocked_wall, "cpu_per_message_s": play_cpu / messages,
             "marginal_per_message_s": marginal_s, "filters": filters, "final": final[-1] if final else None,
-            "trajectory": final, "load_average": os.getloadavg(), "clock_hz": clock_hz, "play_queue": play_queue}
+            "trajectory": final, "after_play": after,
+            "play_clocks": len(play_clocks), "last_play_clock_s": max(play_clocks) if play_clocks else None,
+            "load_average": os.getloadavg(), "clock_hz": clock_hz,
+            "play_queue": play_queue}
 
 
 def position_at(trajectory, t_s):
@@ -174,10 +181,23 @@ def report(results):
     """Markdown table; the final positions compared with the first result's trajectory at the same stamp."""
     lines = ["| rate | input messages | CPU per message [us] | idle CPU [% of a core] | marginal CPU per message "
              "[us] | dropped_queue / dropped_late / rejected_invalid | final stamp [s] | final x, y, z [m] | "
-             "against the first rate at that stamp [m] |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "against the first rate at that stamp [m] | outputs in the play; largest difference [m] | "
+             "outputs after the play against the first rate's at the same stamps [m] | /clock messages in the "
+             "play (last stamp [s]) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     reference = results[0]["trajectory"] if results and results[0]["trajectory"] else None
+    reference_after = results[0].get("after_play") if results else None
     for r in results:
+        worst = "-"
+        if reference and r["trajectory"]:
+            worst = "%.3f" % max(sum((a - b) ** 2 for a, b in zip(o[1:], position_at(reference, o[0]))) ** 0.5
+                                 for o in r["trajectory"])
+        after_diff = "-"
+        common = [(o, q) for o in r.get("after_play") or [] for q in reference_after or []
+                  if abs(o[0] - q[0]) < 1e-6]
+        if common:
+            after_diff = "%.3f (%d stamps)" % (max(sum((a - b) ** 2 for a, b in zip(o[1:], q[1:])) ** 0.5
+                                                   for o, q in common), len(common))
         drops = [sum(f[k] for f in r["filters"].values()) for k in ("dropped_queue", "dropped_late",
                                                                     "rejected_invalid")]
         final = r["final"]
@@ -189,9 +209,12 @@ def report(results):
             against = "%.3f" % diff
         else:
             where = stamp = against = "-"
-        lines.append("| %gx | %d | %.0f | %.2f | %.0f | %d / %d / %d | %s | %s | %s |" % (
+        last_clock = r.get("last_play_clock_s")
+        clock = "%d (%s)" % (r.get("play_clocks", 0), "%.2f" % last_clock if last_clock is not None else "-")
+        lines.append("| %gx | %d | %.0f | %.2f | %.0f | %d / %d / %d | %s | %s | %s | %d; %s | %s | %s |" % (
             r["rate"], r["messages"], 1e6 * r["cpu_per_message_s"], 100.0 * r["idle_fraction"],
-            1e6 * r["marginal_per_message_s"], drops[0], drops[1], drops[2], stamp, where, against))
+            1e6 * r["marginal_per_message_s"], drops[0], drops[1], drops[2], stamp, where, against,
+            len(r["trajectory"]), worst, after_diff, clock))
     lines.append("")
     lines.append("/clock at %.0f Hz, rosbag play --queue %d; load average at the end of each run: %s" % (
         results[0]["clock_hz"] if results else 0.0, results[0].get("play_queue", 100) if results else 0,
