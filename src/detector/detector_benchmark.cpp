@@ -93,6 +93,7 @@ int main(int argc, char** argv) {
       if (!ps["max_paint_width"].empty()) params.max_paint_width_m = ps["max_paint_width"];
       if (!ps["paint_width_factor"].empty()) params.paint_width_factor = ps["paint_width_factor"];
       if (!ps["paint_width_blur"].empty()) params.paint_width_blur_px = ps["paint_width_blur"];
+      if (!ps["max_width_change"].empty()) params.max_width_change = ps["max_width_change"];
       params.validate();
     }
   } catch (const std::exception& e) {
@@ -107,7 +108,7 @@ int main(int argc, char** argv) {
     csv.precision(10);
   }
   std::vector<double> per_frame_ms;
-  long rejected_width = 0;
+  long rejected_width = 0, rejected_change = 0;
   for (std::size_t f = 0; f < images.size(); ++f) {
     const cv::Mat img = cv::imread(images[f], cv::IMREAD_UNCHANGED);
     if (img.empty()) {
@@ -123,6 +124,7 @@ int main(int argc, char** argv) {
       best = std::min(best, threadCpuSeconds() - t0);
     }
     rejected_width += stats.rejected_width;
+    rejected_change += stats.rejected_width_change;
     per_frame_ms.push_back(1e3 * best);
     if (csv.is_open()) {
       for (const auto& l : lines) {
@@ -138,5 +140,6 @@ int main(int argc, char** argv) {
   std::printf("frames %zu  CPU per frame [ms]: min %.2f  median %.2f  max %.2f  -> %.0f Hz at the median\n",
               sorted.size(), sorted.front(), median, sorted.back(), 1e3 / median);
   std::printf("segments rejected by paint width %ld\n", rejected_width);
+  std::printf("segments rejected by width change %ld\n", rejected_change);
   return 0;
 }

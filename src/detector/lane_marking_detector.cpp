@@ -51,15 +51,27 @@ struct Piece {
 /// level, not a median: a side may hold another marking (a double line, a crossing stop line).
 constexpr int kSideGapPx = 2;
 
-bool brighterThanBothSides(const uint8_t* g, int cols, int start, int end, const DetectorParams& p) {
+/// The darkest level of g[c0, c1) clipped to [0, cols); 0 (dark) when nothing of it is in the image.
+int darkest(const uint8_t* g, int cols, int c0, int c1) {
+  c0 = std::max(c0, 0);
+  c1 = std::min(c1, cols);
+  int level = 255;
+  for (int c = c0; c < c1; ++c) level = std::min(level, static_cast<int>(g[c]));
+  return c0 < c1 ? level : 0;
+}
+
+bool brighterThanBothSides(const uint8_t* g, int cols, int start, int end, bool vertical, const DetectorParams& p) {
   const int side = std::max(end - start, 3);
-  int peak = 0, left = 255, right = 255;  // a side beyond the image border counts as dark (0)
+  int peak = 0;
   for (int c = start; c < end; ++c) peak = std::max(peak, static_cast<int>(g[c]));
-  const int l0 = std::max(0, start - kSideGapPx - side), l1 = start - kSideGapPx;
-  const int r0 = end + kSideGapPx, r1 = std::min(cols, end + kSideGapPx + side);
-  for (int c = l0; c < l1; ++c) left = std::min(left, static_cast<int>(g[c]));
-  for (int c = r0; c < r1; ++c) right = std::min(right, static_cast<int>(g[c]));
-  const int background = std::max(l0 < l1 ? left : 0, r0 < r1 ? right : 0);
+  int above = darkest(g, cols, start - kSideGapPx - side, start - kSideGapPx);
+  const int below = darkest(g, cols, end + kSideGapPx, end + kSideGapPx + side);
+  // A vertical run (a horizontal stripe) just below a vehicle's bottom edge: the thin dark line above it is the
+  // vehicle's contact shadow and above that is the vehicle, not asphalt. The level beyond the thin line (over
+  // twice the width) stands for that side when it is brighter. Only above: vehicles stand on the road, so in
+  // the image they rise above their bottom edge; beside a marking's sides (the row pass) they would hide paint.
+  if (vertical) above = std::max(above, darkest(g, cols, start - kSideGapPx - 3 * side, start - kSideGapPx - side));
+  const int background = std::max(above, below);
   return peak - background > std::max(p.min_contrast, p.min_relative_contrast * background);
 }
 
@@ -98,7 +110,7 @@ void extractChains(const cv::Mat& image, const cv::Mat& tophat, const cv::Mat& m
       // A run cut by the image (ROI) border has a biased centre: the marking's end cap, not its middle.
       const bool cut = start == 0 || c == mask.cols;
       if (len >= p.min_run_px && len <= max_run && w > 0.0 && !cut &&
-          brighterThanBothSides(g, mask.cols, start, c, p)) {
+          brighterThanBothSides(g, mask.cols, start, c, transposed, p)) {
         runs.push_back({start, c, wc / w});
       }
     }
@@ -305,6 +317,7 @@ void DetectorParams::validate() const {
           "must be >= min_paint_width_m");
   require(std::isfinite(paint_width_factor) && paint_width_factor >= 1.0, "paint_width_factor", "must be >= 1");
   require(std::isfinite(paint_width_blur_px) && paint_width_blur_px >= 0.0, "paint_width_blur_px", "must be >= 0");
+  require(std::isfinite(max_width_change) && max_width_change >= 0.0, "max_width_change", "must be >= 0");
 }
 
 LaneMarkingDetector::LaneMarkingDetector(const DetectorParams& params) : params_(params) { params_.validate(); }
@@ -398,6 +411,12 @@ std::vector<DetectedLine> LaneMarkingDetector::detect(const cv::Mat& image, cons
         if (!paintWidthPlausible(piece.raw[mid], piece.width_px, pass == 1, piece.rect[mid], piece.fit.direction,
                                  camera, p)) {
           if (stats && piece.fit.length() >= p.min_length_px) ++stats->rejected_width;
+          continue;
+        }
+        // Paint keeps its width along its length; a wedge of lit asphalt, or a dash's cap tip, narrows.
+        if (paintWidthChange(raw, rect, widths[c], b, e, pass == 1, piece.fit.direction, camera, p) >
+            p.max_width_change) {
+          if (stats && piece.fit.length() >= p.min_length_px) ++stats->rejected_width_change;
           continue;
         }
         pieces.push_back(std::move(piece));

@@ -4,10 +4,12 @@
 #include <dkff_localization/ImageLineArray.h>
 #include <image_geometry/pinhole_camera_model.h>
 #include <sensor_msgs/image_encodings.h>
+#include <tf2/LinearMath/Matrix3x3.h>
 
 #include <ctime>
 #include <exception>
 
+#include "dkff_localization/detector/paint_width.h"
 #include "dkff_localization/ros/param_reader.h"
 
 namespace dkff_localization {
@@ -31,6 +33,9 @@ DetectorNodeParams loadDetectorParams(const XmlRpc::XmlRpcValue& tree, std::vect
   p.publish_debug_image = r.getBool("publish_debug_image", p.publish_debug_image);
   p.queue_size = r.getInt("queue_size", p.queue_size);
   if (p.queue_size < 1) r.fail("queue_size", "must be >= 1");
+  p.mount_from_tf = r.getBool("mount_from_tf", p.mount_from_tf);
+  p.base_frame = r.getString("base_frame", p.base_frame);
+  if (p.mount_from_tf && p.base_frame.empty()) r.fail("base_frame", "must not be empty with mount_from_tf");
   d.roi_top_fraction = r.getInRange("roi_top_fraction", d.roi_top_fraction, 0.0, 0.99);
   d.roi_bottom_fraction = r.getInRange("roi_bottom_fraction", d.roi_bottom_fraction, 0.01, 1.0);
   if (d.roi_bottom_fraction <= d.roi_top_fraction) r.fail("roi_bottom_fraction", "must be > roi_top_fraction");
@@ -65,6 +70,7 @@ DetectorNodeParams loadDetectorParams(const XmlRpc::XmlRpcValue& tree, std::vect
   if (d.max_paint_width_m < d.min_paint_width_m) r.fail("max_paint_width", "must be >= min_paint_width [m]");
   d.paint_width_factor = r.getInRange("paint_width_factor", d.paint_width_factor, 1.0, 100.0);
   d.paint_width_blur_px = r.getNonNegative("paint_width_blur", d.paint_width_blur_px);
+  d.max_width_change = r.getNonNegative("max_width_change", d.max_width_change);
   try {
     d.validate();
   } catch (const std::invalid_argument& e) {
@@ -117,6 +123,10 @@ LaneMarkingDetectorRos::LaneMarkingDetectorRos(ros::NodeHandle nh, ros::NodeHand
   params_ = loadDetectorParams(tree, &unused);
   for (const auto& key : unused) ROS_WARN("lane_marking_detector: unknown parameter %s ignored (misspelled?)", key.c_str());
   detector_ = std::make_unique<LaneMarkingDetector>(params_.detector);
+  if (params_.mount_from_tf) {
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_, nh_);
+  }
   lines_pub_ = nh_.advertise<ImageLineArray>("lines", 5);
   debug_pub_ = nh_.advertise<sensor_msgs::Image>("debug_image", 1);
   updater_.setHardwareID("lane_marking_detector");
@@ -147,6 +157,48 @@ void LaneMarkingDetectorRos::onCameraInfo(const sensor_msgs::CameraInfoConstPtr&
   last_info_ = *msg;
 }
 
+void LaneMarkingDetectorRos::lookUpMount(const std::string& camera_frame) {
+  // The paint-width tests need the camera's height and pitch over the road: a mount that differs from the
+  // parameters would silently reject paint. The camera is rigid on the vehicle: looked up once (latest).
+  geometry_msgs::TransformStamped tf;
+  try {
+    tf = tf_buffer_->lookupTransform(params_.base_frame, camera_frame, ros::Time(0));
+  } catch (const tf2::TransformException& e) {
+    if ((ros::WallTime::now() - mount_warned_).toSec() > 10.0) {
+      mount_warned_ = ros::WallTime::now();
+      ROS_WARN("lane_marking_detector: no TF %s <- %s yet (%s): camera_height %.3f m, camera_pitch %.4f rad "
+               "from the parameters", params_.base_frame.c_str(), camera_frame.c_str(), e.what(),
+               params_.detector.camera_height_m, params_.detector.camera_pitch_rad);
+    }
+    return;
+  }
+  const auto& q = tf.transform.rotation;
+  const tf2::Matrix3x3 m(tf2::Quaternion(q.x, q.y, q.z, q.w));
+  cv::Matx33d R;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) R(i, j) = m[i][j];
+  }
+  const auto& t = tf.transform.translation;
+  double height = 0.0, pitch = 0.0, roll = 0.0;
+  if (!cameraMountFromPose(R, cv::Vec3d(t.x, t.y, t.z), height, pitch, roll)) {
+    params_.mount_from_tf = false;  // do not retry every frame
+    ROS_ERROR("lane_marking_detector: TF %s <- %s puts the camera %.3f m above the road, pitched %.3f rad: "
+              "unusable, camera_height / camera_pitch from the parameters", params_.base_frame.c_str(),
+              camera_frame.c_str(), height, pitch);
+    return;
+  }
+  DetectorParams d = params_.detector;
+  d.camera_height_m = d.camera_height_m > 0.0 ? height : 0.0;  // camera_height 0 keeps the width tests off
+  d.camera_pitch_rad = pitch;
+  detector_ = std::make_unique<LaneMarkingDetector>(d);
+  mount_source_ = "TF " + params_.base_frame + " <- " + camera_frame;
+  params_.mount_from_tf = false;
+  ROS_INFO("lane_marking_detector: camera mount from %s: height %.3f m, pitch %.4f rad (parameters: %.3f m, "
+           "%.4f rad)%s", mount_source_.c_str(), height, pitch, params_.detector.camera_height_m,
+           params_.detector.camera_pitch_rad, std::abs(roll) > 0.02 ? "; its roll is ignored" : "");
+  params_.detector = d;
+}
+
 void LaneMarkingDetectorRos::onImage(const sensor_msgs::ImageConstPtr& msg) {
   process(msg);
   updater_.update();  // outside the lock: it calls diagnose()
@@ -164,6 +216,7 @@ void LaneMarkingDetectorRos::process(const sensor_msgs::ImageConstPtr& msg) {
            "CameraInfo's " + std::to_string(last_info_.width) + "x" + std::to_string(last_info_.height));
     return;
   }
+  if (params_.mount_from_tf) lookUpMount(msg->header.frame_id);
   const double cpu0 = threadCpuSeconds();
   cv_bridge::CvImageConstPtr grey;
   std::vector<DetectedLine> lines;
@@ -173,6 +226,7 @@ void LaneMarkingDetectorRos::process(const sensor_msgs::ImageConstPtr& msg) {
     DetectorStats stats;
     lines = detector_->detect(grey->image, *camera_, &stats);
     rejected_width_ += stats.rejected_width;
+    rejected_change_ += stats.rejected_width_change;
   } catch (const cv_bridge::Exception& e) {
     reject("image (encoding '" + msg->encoding + "') unusable: " + e.what());
     return;
@@ -222,6 +276,10 @@ void LaneMarkingDetectorRos::diagnose(diagnostic_updater::DiagnosticStatusWrappe
   stat.add("invalid", invalid_);
   stat.add("lines per frame", frames_ ? static_cast<double>(lines_) / frames_ : 0.0);
   stat.add("segments rejected by paint width", rejected_width_);
+  stat.add("segments rejected by width change", rejected_change_);
+  stat.add("camera mount from", mount_source_);
+  stat.add("camera height [m]", params_.detector.camera_height_m);
+  stat.add("camera pitch [rad]", params_.detector.camera_pitch_rad);
   stat.add("mean CPU per frame [ms]", frames_ ? 1e3 * cpu_s_ / frames_ : 0.0);
   stat.add("max CPU per frame [ms]", 1e3 * max_cpu_s_);
   stat.add("rectified input", params_.rectified);

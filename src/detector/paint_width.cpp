@@ -3,6 +3,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -58,6 +59,37 @@ bool paintWidthPlausible(const cv::Point2d& raw_center, double run_px, bool alon
   const double blur_m = p.paint_width_blur_px * per_px;
   return w >= p.min_paint_width_m / p.paint_width_factor - blur_m &&
          w <= p.max_paint_width_m * p.paint_width_factor + blur_m;
+}
+
+double paintWidthChange(const std::vector<cv::Point2d>& raw, const std::vector<cv::Point2d>& rect,
+                        const std::vector<float>& widths, int begin, int end, bool along_columns,
+                        const cv::Point2d& direction, const CameraGeometry& cam, const DetectorParams& p) {
+  const int third = (end - begin) / 3;
+  if (p.camera_height_m <= 0.0 || third < 2) return 0.0;
+  double w[2], per_px[2];
+  for (int k = 0; k < 2; ++k) {
+    const int b = k == 0 ? begin : end - third;
+    double run = 0.0;
+    for (int i = b; i < b + third; ++i) run += widths[i] / third;
+    const int mid = b + third / 2;
+    w[k] = paintWidthOnRoad(raw[mid], run, along_columns, rect[mid], direction, cam, p, &per_px[k]);
+    if (!std::isfinite(w[k])) return 0.0;
+  }
+  // Blur and the threshold widen a run by about paint_width_blur_px whatever the stripe's width: that much of a
+  // difference is no change of the width on the road.
+  const double slack = p.paint_width_blur_px * std::max(per_px[0], per_px[1]);
+  const double wide = std::max(w[0], w[1]);
+  return wide > 0.0 ? std::max(0.0, std::abs(w[0] - w[1]) - slack) / wide : 0.0;
+}
+
+bool cameraMountFromPose(const cv::Matx33d& R_base_optical, const cv::Vec3d& t, double& height_m, double& pitch_rad,
+                         double& roll_rad) {
+  const cv::Vec3d forward(R_base_optical(0, 2), R_base_optical(1, 2), R_base_optical(2, 2));
+  const cv::Vec3d right(R_base_optical(0, 0), R_base_optical(1, 0), R_base_optical(2, 0));
+  height_m = t[2];
+  pitch_rad = std::atan2(-forward[2], std::hypot(forward[0], forward[1]));
+  roll_rad = std::asin(std::clamp(right[2] / std::max(std::cos(pitch_rad), 1e-9), -1.0, 1.0));
+  return std::isfinite(height_m) && height_m > 0.0 && std::isfinite(pitch_rad) && std::abs(pitch_rad) < 1.5;
 }
 
 }  // namespace detector

@@ -9,6 +9,7 @@
 
 #include "dkff_localization/detector/lane_marking_detector.h"
 #include "dkff_localization/detector/line_fit.h"
+#include "synthetic_road.h"
 
 using dkff_localization::detector::CameraGeometry;
 using dkff_localization::detector::DetectedLine;
@@ -20,65 +21,19 @@ using dkff_localization::detector::LaneMarkingDetector;
 
 namespace {
 
-constexpr int kWidth = 640, kHeight = 480;
+using namespace detector_test;  // NOLINT: the synthetic images
 
-CameraGeometry pinhole() {
-  CameraGeometry cam;
-  cam.K = cv::Matx33d(500, 0, 320.5, 0, 500, 240.5, 0, 0, 1);
-  cam.P = cv::Matx34d(500, 0, 320.5, 0, 0, 500, 240.5, 0, 0, 0, 1, 0);
-  return cam;
-}
-
-/// Textured asphalt: a grey level with a left-right brightness ramp and Gaussian noise (seeded).
-cv::Mat asphalt(int seed, double noise = 6.0) {
-  cv::Mat img(kHeight, kWidth, CV_32F);
-  for (int v = 0; v < kHeight; ++v) {
-    for (int u = 0; u < kWidth; ++u) img.at<float>(v, u) = 70.0f + 30.0f * u / kWidth;
-  }
-  cv::Mat n(kHeight, kWidth, CV_32F);
-  cv::RNG rng(seed);
-  rng.fill(n, cv::RNG::NORMAL, 0.0, noise);
-  cv::Mat out;
-  cv::Mat(img + n).convertTo(out, CV_8U);
-  return out;
-}
-
-/// A painted stripe of `width_px` between a and b, anti-aliased (sub-pixel via 16x shift).
-void paint(cv::Mat& img, cv::Point2d a, cv::Point2d b, double width_px, int grey = 200) {
-  cv::Mat layer = cv::Mat::zeros(img.size(), CV_8U);
-  const int s = 16;
-  cv::line(layer, cv::Point(cvRound(a.x * s), cvRound(a.y * s)), cv::Point(cvRound(b.x * s), cvRound(b.y * s)),
-           cv::Scalar(255), cvRound(width_px), cv::LINE_AA, 4);
-  cv::Mat f, alpha;
-  img.convertTo(f, CV_32F);
-  layer.convertTo(alpha, CV_32F, 1.0 / 255.0);
-  f = f.mul(1.0 - alpha) + grey * alpha;
-  f.convertTo(img, CV_8U);
-}
-
-/// The detection closest in (rho, gamma) to the line through a and b; nullptr when there is none.
-const DetectedLine* closest(const std::vector<DetectedLine>& lines, cv::Point2d a, cv::Point2d b,
-                            const CameraGeometry& cam, double& drho, double& dgamma) {
-  double rho, gamma;
-  hesseFromPoints(a, b, cv::Point2d(cam.P(0, 2), cam.P(1, 2)), rho, gamma);
-  const DetectedLine* best = nullptr;
-  double best_cost = 1e300;
-  for (const auto& l : lines) {
-    double dg = std::remainder(l.gamma_rad - gamma, 2 * M_PI);
-    const double cost = std::abs(l.rho_px - rho) + 100.0 * std::abs(dg);
-    if (cost < best_cost) {
-      best_cost = cost;
-      best = &l;
-      drho = l.rho_px - rho;
-      dgamma = dg;
-    }
-  }
-  return best;
+/// For stripes drawn with a constant width in the image: on the road they would widen with depth, which the
+/// paint-width tests (camera_height_m > 0) would rightly reject.
+DetectorParams imageSpace() {
+  DetectorParams p;
+  p.camera_height_m = 0.0;
+  return p;
 }
 
 TEST(LaneMarkingDetector, FindsAPaintedLineWithinAPixelAndHalfADegree) {
   const CameraGeometry cam = pinhole();
-  LaneMarkingDetector det;
+  const LaneMarkingDetector det(imageSpace());
   // A lane line from the bottom towards the vanishing point, a stop line, at several widths.
   const std::vector<std::pair<cv::Point2d, cv::Point2d>> truths = {
       {{180.3, 470.0}, {290.7, 250.0}}, {{480.0, 468.2}, {350.1, 252.5}}, {{150.0, 400.4}, {500.0, 392.8}}};
@@ -166,24 +121,6 @@ TEST(LaneMarkingDetector, LitAsphaltBesideAThinDarkLineIsNoMarking) {
   }
 }
 
-/// A rectangle on a flat road (x lateral, z forward, [m]) drawn into the image of a camera `height` above the
-/// road and pitched down by `pitch` (pinhole(): f 500 px); a pinhole maps it to a quadrilateral.
-void paintOnRoad(cv::Mat& img, double x0, double x1, double z0, double z1, double height, double pitch, int grey,
-                 cv::Point2d* near_mid = nullptr, cv::Point2d* far_mid = nullptr) {
-  const CameraGeometry cam = pinhole();
-  auto project = [&](double x, double z) {
-    const double y = height * std::cos(pitch) - z * std::sin(pitch);  // level frame -> camera frame (y down)
-    const double zc = height * std::sin(pitch) + z * std::cos(pitch);
-    return cv::Point2d(cam.P(0, 2) + cam.P(0, 0) * x / zc, cam.P(1, 2) + cam.P(1, 1) * y / zc);
-  };
-  std::vector<cv::Point> quad;
-  for (const auto& q : {project(x0, z0), project(x1, z0), project(x1, z1), project(x0, z1)}) {
-    quad.emplace_back(cvRound(q.x * 16), cvRound(q.y * 16));
-  }
-  cv::fillConvexPoly(img, quad, cv::Scalar(grey), cv::LINE_AA, 4);
-  if (near_mid) *near_mid = 0.5 * (project(x0, z0) + project(x1, z0));
-  if (far_mid) *far_mid = 0.5 * (project(x0, z1) + project(x1, z1));
-}
 
 // A bright strip with paint's contrast but 4x the widest paint's width (0.3 m) at its rows, as lit asphalt between
 // two shadows, is no marking; paint 0.12 and 0.3 m wide there is one. Along the road (row pass: the width is
@@ -254,7 +191,7 @@ TEST(LaneMarkingDetector, ColourImagesWork) {
   cv::Mat bgr, bgra;
   cv::cvtColor(img, bgr, cv::COLOR_GRAY2BGR);
   cv::cvtColor(img, bgra, cv::COLOR_GRAY2BGRA);
-  LaneMarkingDetector det;
+  const LaneMarkingDetector det(imageSpace());
   EXPECT_EQ(det.detect(bgr, pinhole()).size(), 1u);
   EXPECT_EQ(det.detect(bgra, pinhole()).size(), 1u);
 }
@@ -332,7 +269,7 @@ TEST(LaneMarkingDetector, RawImagesAreRectifiedBeforeTheFit) {
   cv::Mat raw;
   cv::remap(rect, raw, map_x, map_y, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
 
-  LaneMarkingDetector det;
+  const LaneMarkingDetector det(imageSpace());
   double drho = 0, dgamma = 0;
   const auto lines = det.detect(raw, cam);
   const DetectedLine* l = closest(lines, a, b, cam, drho, dgamma);

@@ -4,7 +4,9 @@ the drive to end, then asserts for the localizer on detected lines: lateral RMSE
 position NEES per degree of freedom <= 3 after the lead-in, and that its camera filter fused at least
 MIN_USED_FRACTION of the detected lines (GPS alone stays within the RMSE bound on this drive, so the bound
 says little unless the lines are in the estimate). Prints the same figures for the localizer on the
-simulator's ideal lines."""
+simulator's ideal lines. The detector must have taken the camera's height and pitch from TF (the simulator's
+mount), not from its parameters, which the test launch file sets wrong."""
+import os
 import sys
 import time
 import unittest
@@ -12,6 +14,8 @@ import unittest
 import numpy as np
 import rospy
 import rostest
+import yaml
+from diagnostic_msgs.msg import DiagnosticArray
 
 from dkff_localization.evaluation.metrics import evaluate_trajectories
 from dkff_localization.msg import ImageLineArray, LocalFilterStatusArray
@@ -42,6 +46,13 @@ class PixelsEndToEndTest(unittest.TestCase):
             for f in msg.filters:
                 if f.type == "camera_lines":
                     used[f.name] = max(used.get(f.name, 0), f.used)
+        mount = {}
+
+        def on_diagnostics(msg):
+            for st in msg.status:
+                if "lane marking detector" in st.name:
+                    mount.update({kv.key: kv.value for kv in st.values})
+        rospy.Subscriber("/diagnostics", DiagnosticArray, on_diagnostics, queue_size=20)
         rospy.Subscriber("camera/detected_lines", ImageLineArray, on_lines, queue_size=20)
         rospy.Subscriber("dkff_localization/local_filters", LocalFilterStatusArray, on_status, queue_size=20)
         end_s = START_TIME_S + duration_s - 0.5
@@ -56,6 +67,14 @@ class PixelsEndToEndTest(unittest.TestCase):
         time.sleep(1.0)
         print(f"pixels_end_to_end: {lines[0]} detection messages, {lines[1]} lines; camera filter updates {used}")
         self.assertGreater(lines[0], 10, "the detector published (almost) nothing")
+        config = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config", "simulator.yaml")
+        with open(config) as f:
+            cam_mount = yaml.safe_load(f)["sensors"]["camera"]["mount"]
+        print(f"pixels_end_to_end: detector camera mount {mount.get('camera mount from')}: height "
+              f"{mount.get('camera height [m]')} m, pitch {mount.get('camera pitch [rad]')} rad")
+        self.assertTrue(mount.get("camera mount from", "").startswith("TF"), f"detector diagnostics {mount}")
+        self.assertAlmostEqual(float(mount["camera height [m]"]), cam_mount["xyz"][2], delta=1e-3)
+        self.assertAlmostEqual(float(mount["camera pitch [rad]"]), cam_mount["rpy"][1], delta=1e-3)
         fused = used.get("detected_lane_lines", 0)
         self.assertGreaterEqual(fused, MIN_USED_FRACTION * lines[1],
                                 f"the localizer fused {fused} of {lines[1]} detected lines")

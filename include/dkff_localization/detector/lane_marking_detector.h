@@ -64,6 +64,9 @@ struct DetectorParams {
   double max_paint_width_m = 0.30;    ///< [m] widest painted marking (stop lines)
   double paint_width_factor = 2.0;    ///< accepted band [min / factor, max x factor] (slope, pitch error)
   double paint_width_blur_px = 2.0;   ///< [px] added to both ends of the band (blur, thresholding, pixel steps)
+  /// largest relative change of the width on the road between a piece's first and last third (paintWidthChange):
+  /// paint keeps its width; wedges of lit asphalt and the tips of end caps narrow to nothing
+  double max_width_change = 0.4;
 
   /// Throws std::invalid_argument naming the field when a value makes no sense.
   void validate() const;
@@ -92,6 +95,7 @@ struct DetectedLine {
 /// What one detect() call dropped, for the node's diagnostics.
 struct DetectorStats {
   int rejected_width = 0;  ///< segments of at least min_length_px whose paint width is outside the band
+  int rejected_width_change = 0;  ///< ... whose width on the road changes along them (max_width_change)
 };
 
 class LaneMarkingDetector {

@@ -5,6 +5,8 @@
 
 #include <opencv2/core.hpp>
 
+#include <vector>
+
 #include "dkff_localization/detector/lane_marking_detector.h"
 
 namespace dkff_localization {
@@ -28,6 +30,23 @@ double paintWidthOnRoad(const cv::Point2d& raw_center, double run_px, bool along
 bool paintWidthPlausible(const cv::Point2d& raw_center, double run_px, bool along_columns,
                          const cv::Point2d& rect_center, const cv::Point2d& direction, const CameraGeometry& cam,
                          const DetectorParams& p);
+
+/// How much the paint's width on the road changes along a straight piece (run centres raw[begin, end), their
+/// rectified counterparts rect and run lengths widths): |w_first - w_last| / max of the two, where w_first and w_last
+/// are the mean runs of its first and last third projected at their middles, less paint_width_blur_px of slack.
+/// Paint keeps its width along its length (0); a wedge of lit asphalt between two edges that converge, or the
+/// tip of a dash's end cap, narrows to nothing (near 1). 0 when undecidable or the width test is off.
+double paintWidthChange(const std::vector<cv::Point2d>& raw, const std::vector<cv::Point2d>& rect,
+                        const std::vector<float>& widths, int begin, int end, bool along_columns,
+                        const cv::Point2d& direction, const CameraGeometry& cam, const DetectorParams& p);
+
+/// The camera's height above the road and pitch (optical axis below the horizontal, down > 0) from the pose of
+/// its optical frame (z forward, x right, y down) in a base frame that lies on the road plane (x forward, z up):
+/// rotation `R_base_optical` (columns: the optical axes in the base frame) and translation `t` [m]. Also the roll
+/// (the optical x axis above the horizontal), which the flat-road model ignores. False when the optical axis is
+/// not below the horizon by less than 1.5 rad or the camera is not above the road.
+bool cameraMountFromPose(const cv::Matx33d& R_base_optical, const cv::Vec3d& t, double& height_m, double& pitch_rad,
+                         double& roll_rad);
 
 }  // namespace detector
 }  // namespace dkff_localization

@@ -158,7 +158,7 @@ def render_frames(scenario, out_dir, frames, spacing_s, width, height, D=None, s
 
 def run_detector(binary, out_dir, files, repeat=3):
     """CPU per frame (min, median, max) [ms], the detections per frame: [[(q0, q1), ...], ...], and the segments
-    the paint-width test dropped."""
+    the paint-width and the width-change tests dropped."""
     csv = os.path.join(out_dir, "detections.csv")
     params = os.path.join(out_dir, "detector.yml")
     out = subprocess.run([binary, "--camera", os.path.join(out_dir, "camera.yml"), "--repeat", str(repeat),
@@ -168,12 +168,14 @@ def run_detector(binary, out_dir, files, repeat=3):
     cpu = tuple(float(x) for x in m.groups())
     w = re.search(r"rejected by paint width (\d+)", out)
     rejected = int(w.group(1)) if w else 0
+    c = re.search(r"rejected by width change (\d+)", out)
+    rejected_change = int(c.group(1)) if c else 0
     dets = [[] for _ in files]
     data = np.atleast_2d(np.loadtxt(csv, delimiter=",", skiprows=1)) if os.path.getsize(csv) > 60 else np.zeros((0, 10))
     for row in data:
         if row.size:
             dets[int(row[0])].append((row[3:5].copy(), row[5:7].copy()))
-    return cpu, dets, rejected
+    return cpu, dets, rejected, rejected_change
 
 
 def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, height=720, D=None, seed=1,
@@ -182,7 +184,7 @@ def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, he
                           detector_params=detector_params)
     with open(os.path.join(out_dir, "truth.json")) as fh:
         truth = json.load(fh)["frames"]
-    cpu, dets, rejected = run_detector(binary, out_dir, files)
+    cpu, dets, rejected, rejected_change = run_detector(binary, out_dir, files)
     tot = np.zeros(4, int)
     lateral, endpoint = [], []
     for tr, dt in zip(truth, dets):
@@ -190,7 +192,7 @@ def evaluate(scenario, binary, out_dir, frames=40, spacing_s=1.5, width=1280, he
         tot += (c, r, n, f)
         lateral += lat
         endpoint += end
-    return {"frames": frames, "cpu_ms": cpu, "rejected_width": rejected, "truth": int(tot[0]),
+    return {"frames": frames, "cpu_ms": cpu, "rejected_width": rejected, "rejected_change": rejected_change, "truth": int(tot[0]),
             "recalled": int(tot[1]), "detections": int(tot[2]), "false": int(tot[3]),
             "recall": tot[1] / max(tot[0], 1), "false_rate": tot[3] / max(tot[2], 1),
             "lateral_px": (float(np.median(lateral)) if lateral else float("nan"),
