@@ -10,10 +10,9 @@
 #include "dkff_localization/detector/lane_marking_detector.h"
 #include "dkff_localization/detector/line_fit.h"
 
-namespace detector_test {
-
-using dkff_localization::detector::CameraGeometry;
-using dkff_localization::detector::DetectedLine;
+namespace dkff_localization {
+namespace detector {
+namespace synthetic {
 
 inline constexpr int kWidth = 640, kHeight = 480;
 
@@ -55,7 +54,7 @@ inline void paint(cv::Mat& img, cv::Point2d a, cv::Point2d b, double width_px, i
 inline const DetectedLine* closest(const std::vector<DetectedLine>& lines, cv::Point2d a, cv::Point2d b,
                             const CameraGeometry& cam, double& drho, double& dgamma) {
   double rho, gamma;
-  dkff_localization::detector::hesseFromPoints(a, b, cv::Point2d(cam.P(0, 2), cam.P(1, 2)), rho, gamma);
+  hesseFromPoints(a, b, cv::Point2d(cam.P(0, 2), cam.P(1, 2)), rho, gamma);
   const DetectedLine* best = nullptr;
   double best_cost = 1e300;
   for (const auto& l : lines) {
@@ -99,4 +98,6 @@ inline void paintOnRoad(cv::Mat& img, double x0, double x1, double z0, double z1
   if (far_mid) *far_mid = 0.5 * (roadToImage(x0, z1, height, pitch) + roadToImage(x1, z1, height, pitch));
 }
 
-}  // namespace detector_test
+}  // namespace synthetic
+}  // namespace detector
+}  // namespace dkff_localization

@@ -11,17 +11,10 @@
 #include "dkff_localization/detector/line_fit.h"
 #include "synthetic_road.h"
 
-using dkff_localization::detector::CameraGeometry;
-using dkff_localization::detector::DetectedLine;
-using dkff_localization::detector::DetectorInputError;
-using dkff_localization::detector::DetectorParams;
-using dkff_localization::detector::DetectorStats;
-using dkff_localization::detector::hesseFromPoints;
-using dkff_localization::detector::LaneMarkingDetector;
-
 namespace {
 
-using namespace detector_test;  // NOLINT: the synthetic images
+using namespace dkff_localization::detector;             // NOLINT: the code under test
+using namespace dkff_localization::detector::synthetic;  // NOLINT: the synthetic images
 
 /// For stripes drawn with a constant width in the image: on the road they would widen with depth, which the
 /// paint-width tests (camera_height_m > 0) would rightly reject.

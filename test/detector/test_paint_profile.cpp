@@ -12,14 +12,10 @@
 #include "dkff_localization/detector/paint_width.h"
 #include "synthetic_road.h"
 
-using dkff_localization::detector::cameraMountFromPose;
-using dkff_localization::detector::DetectorParams;
-using dkff_localization::detector::DetectorStats;
-using dkff_localization::detector::LaneMarkingDetector;
-
 namespace {
 
-using namespace detector_test;  // NOLINT: the synthetic images
+using namespace dkff_localization::detector;             // NOLINT: the code under test
+using namespace dkff_localization::detector::synthetic;  // NOLINT: the synthetic images
 
 constexpr double kCamHeight = 1.4, kPitch = 0.05;
 

@@ -9,10 +9,11 @@
 //     background), so that brightness changes and shadows scale the threshold;
 //  3. the centres of the paint runs of each row (column for the vertical element) are linked row to row into
 //     chains; a marking seen along the image columns gives one centre per row; a run must also be brighter
-//     than the asphalt on both of its sides (a shadow's edge is a step); runs at a chain's ends narrower than
+//     than the asphalt on both of its sides (a shadow's edge is a step; above a horizontal stripe, a thin dark
+//     line under a vehicle is not asphalt when the level beyond it is bright); runs at a chain's ends narrower than
 //     its fitted width are cut by an end cap and only extend the segment (their centres are biased);
 //     a segment whose run width, projected onto the flat road with the camera's height and pitch, is not that
-//     of paint is dropped (lit asphalt between two shadows);
+//     of paint, or changes along it (a wedge, a cap tip), is dropped (lit asphalt between two shadows);
 //  4. each chain is split recursively into straight pieces (largest deviation > split tolerance), each piece
 //     fitted by total least squares; collinear pieces separated by small gaps are merged and refitted;
 //  5. the covariance of (rho, gamma) is propagated from the lateral uncertainty of the two endpoints, which
