@@ -49,6 +49,13 @@ struct Epoch {
   Saved after;
 };
 
+// A recycled epoch keeps the capacity of a few measurements. The queue's buffer, grown in a stall and swapped
+// into an epoch when the whole queue is one epoch, is released instead: kept, such buffers accumulated in the
+// recycled epochs over a long run, one per stall of a new size (docs/ROBUSTNESS.md, Soak).
+constexpr std::size_t kKeptEpochEntries = 16;
+// The queue keeps its buffer up to this many measurements; beyond that it shrinks once it has drained.
+constexpr std::size_t kKeptQueueEntries = 4096;
+
 // The checks of z and R, with d a compile-time constant where it is small (the loops unroll: this runs for
 // every arriving measurement): finite values, a positive diagonal, and symmetry to 1e-9 of the largest
 // diagonal entry (the largest entry of a PD matrix).
@@ -117,6 +124,11 @@ struct Dkff::Impl {
     engine->snapshot(s.filters);
   }
 
+  void recycle(Epoch&& e) {
+    if (e.entries.capacity() > kKeptEpochEntries) std::vector<Entry>().swap(e.entries);
+    spare.push_back(std::move(e));
+  }
+
   Epoch takeEpoch() {
     if (spare.empty()) return Epoch();
     Epoch e = std::move(spare.back());
@@ -175,7 +187,7 @@ struct Dkff::Impl {
     }
     std::sort(pending.begin(), pending.end(), earlier);
     while (history.size() > k) {
-      spare.push_back(std::move(history.back()));
+      recycle(std::move(history.back()));
       history.pop_back();
     }
     ++statistics.refilters;
@@ -208,6 +220,7 @@ struct Dkff::Impl {
       begin = end;
     }
     pending.erase(pending.begin(), pending.begin() + static_cast<std::ptrdiff_t>(begin));
+    if (pending.capacity() > kKeptQueueEntries && pending.size() < kKeptQueueEntries / 4) pending.shrink_to_fit();
     if (!history.empty()) {
       engine->getState(t_now, x, P);
       // Keep the epochs inside the window; the newest one older than it becomes the base.
@@ -215,7 +228,7 @@ struct Dkff::Impl {
       while (!history.empty() && history.front().t_s < oldest) {
         std::swap(base, history.front().after);
         base_is_initial = false;
-        spare.push_back(std::move(history.front()));
+        recycle(std::move(history.front()));
         history.pop_front();
       }
     }
@@ -224,7 +237,7 @@ struct Dkff::Impl {
   }
 
   void clearQueues() {
-    for (Epoch& e : history) spare.push_back(std::move(e));
+    for (Epoch& e : history) recycle(std::move(e));
     history.clear();
     pending.clear();
     statistics.history_epochs = 0;

@@ -1,7 +1,9 @@
 // Time ordering: measurements shuffled within the out-of-order window give exactly the in-order result (the
 // filter rewinds to a saved epoch and re-filters, local-filter monitors included); older ones are dropped and
-// counted; the history stays bounded by the window.
+// counted; the history stays bounded by the window, and so does the memory it keeps.
 #include <gtest/gtest.h>
+
+#include <malloc.h>
 
 #include <algorithm>
 #include <memory>
@@ -164,6 +166,36 @@ TEST_F(OutOfOrder, MeasurementsWithinTheEpochToleranceFuseInOneEpoch) {
   d->processUntil(2.5);
   EXPECT_EQ(d->statistics().queued, 1u);
   EXPECT_NEAR(d->time(), 1.0 + 5e-6, 1e-12);
+}
+
+// Stalls (a burst of queued measurements, then one at a time again) must not ratchet the memory kept: the
+// queue's grown buffer used to be swapped into an epoch and kept by the recycled epochs, so bursts of varying
+// size added buffers without end (+7.1 MB over stalls 20-200 here; docs/ROBUSTNESS.md, Soak).
+TEST_F(OutOfOrder, StallsDoNotRatchetTheKeptMemory) {
+  auto d = makeFilter();
+  const Vector2 v(8.0, 0.0);
+  double t = 0.0;
+  std::size_t heap_after_warm_up = 0;
+  std::mt19937 rng(3);
+  for (int stall = 0; stall < 200; ++stall) {
+    const int burst = std::uniform_int_distribution<int>(20, 450)(rng);
+    const int singles = std::uniform_int_distribution<int>(1, 40)(rng);
+    for (int k = 0; k < burst; ++k) {  // velocity at 1 kHz arriving at once (< the 0.5 s window)
+      t += 1e-3;
+      ASSERT_TRUE(d->addMeasurement(2, t, Measurement{{models_[2]}, v, noise_[2]}));
+    }
+    d->processUntil(t);
+    for (int k = 0; k < singles; ++k) {  // then one at a time
+      t += 1e-3;
+      ASSERT_TRUE(d->addMeasurement(2, t, Measurement{{models_[2]}, v, noise_[2]}));
+      d->processUntil(t);
+    }
+    if (stall == 19) heap_after_warm_up = mallinfo2().uordblks;  // the history has filled its window
+  }
+  const double growth_mb = (static_cast<double>(mallinfo2().uordblks) - heap_after_warm_up) / 1e6;
+  RecordProperty("heap_growth_kb", static_cast<int>(growth_mb * 1e3));
+  EXPECT_LT(growth_mb, 1.0);
+  EXPECT_EQ(d->stats(2).dropped_late, 0u);
 }
 
 }  // namespace

@@ -22,6 +22,15 @@ def processed(status):
     return sum(f.used + f.rejected_gate + f.rejected_invalid + f.dropped_late for f in status.filters)
 
 
+def counters(status):
+    """Totals over the inputs of the counters that explain an excursion: measurements dropped late, gated out,
+    held back (waiting), GPS re-initializations, and the inputs excluded at the moment."""
+    f = status.filters
+    return {"dropped_late": sum(x.dropped_late for x in f), "gated": sum(x.rejected_gate for x in f),
+            "waiting": sum(x.waiting for x in f), "reinitializations": sum(x.reinitializations for x in f),
+            "excluded": [x.name for x in f if x.excluded]}
+
+
 def fusion_lag_s(status):
     """[s] of ROS time between the status stamp and the newest measurement fused by any local filter."""
     stamps = [f.last_stamp.to_sec() for f in status.filters if f.last_stamp.to_sec() > 0.0]
@@ -115,6 +124,8 @@ class SoakRecorder:
                           "error_m": error_m, "stddev_m": stddev_m, "truth_gap_s": gap_s,
                           "newest_distance_m": newest_m,
                           "non_finite": self.non_finite}
+                if status:
+                    sample.update(counters(status))
             self.samples.append(sample)
             time.sleep(period_s)
         return self.samples
