@@ -47,26 +47,33 @@ link-ws:
 build: setup link-ws
 	$(CATKIN_MAKE)
 
-# Every test: linters, gtest + rostest (catkin run_tests), Python tests, the colcon build of the package, the
-# install check and the fuzzer. The rostests and the Python tests mostly wait on the clock (simulators and bags
-# at real time, each with a master of its own on a free port): they run side by side (TEST_PARALLEL=0: one after
-# the other), and the CPU-bound colcon and fuzzer builds run at nice 19 beside them. Logs of the background
-# parts: $(RESULTS)/side-builds.log, $(RESULTS)/pytest.log (printed when it ends). Then the colcon and install
-# checks, and the fuzzer at nice 19 beside them (it needs one core; they mostly wait for a demo at real time).
+# Every test: linters, gtest + rostest (catkin run_tests), Python tests, the 2 min soak, the colcon build of the
+# package, the install check and the fuzzer. The rostests, the Python tests and the soak mostly wait on the clock
+# (simulators and bags at real time or 4x, each with a master of its own on a free port): they run side by side
+# (TEST_PARALLEL=0: one after the other), and the CPU-bound colcon and fuzzer builds run at nice 19 beside them.
+# Logs of the background parts: $(RESULTS)/side-builds.log, pytest.log, soak.log (printed when they end). Then
+# the colcon and install checks, and the fuzzer at nice 19 beside them (it needs one core; they mostly wait for
+# a demo at real time).
 TEST_PARALLEL ?= 1
 PYTEST := cd $(ROOT) && ROS_HOME=$(BUILD)/ros_home python3 -m pytest -q test/python \
   --junitxml=$(WS)/build/test_results/dkff_localization/pytest-python.xml
+# The 2 min soak (test/soak) runs beside the rostests too, its result outside the package's results folder
+# (run_tests cleans that one when it starts).
+SOAK := ROS_HOME=$(BUILD)/ros_home rostest --results-base-dir $(WS)/build/test_results/soak dkff_localization \
+  robustness_soak.test
 test: build lint
-	@rm -rf $(RESULTS) && mkdir -p $(RESULTS)
+	@rm -rf $(RESULTS) && mkdir -p $(RESULTS) && rm -rf $(WS)/build/test_results/soak
 	$(CATKIN_MAKE) tests
 	@echo "make test: colcon and fuzzer builds at nice 19 in the background ($(RESULTS)/side-builds.log)"; \
 	nice -n 19 $(MAKE) --no-print-directory side-builds > $(RESULTS)/side-builds.log 2>&1 & side=$$!; \
 	status=0; $(SOURCE_WS) || exit 1; \
-	if [ "$(TEST_PARALLEL)" = 1 ]; then echo "make test: Python tests beside the rostests ($(RESULTS)/pytest.log)"; \
-	  ( $(PYTEST) ) > $(RESULTS)/pytest.log 2>&1 & py=$$!; fi; \
+	if [ "$(TEST_PARALLEL)" = 1 ]; then echo "make test: Python tests and the soak beside the rostests" \
+	  "($(RESULTS)/pytest.log, $(RESULTS)/soak.log)"; \
+	  ( $(PYTEST) ) > $(RESULTS)/pytest.log 2>&1 & py=$$!; ( $(SOAK) ) > $(RESULTS)/soak.log 2>&1 & sk=$$!; fi; \
 	$(CATKIN_MAKE) run_tests -j1 || status=1; \
 	if [ "$(TEST_PARALLEL)" = 1 ]; then wait $$py || status=1; cat $(RESULTS)/pytest.log; \
-	elif [ $$status = 0 ]; then ( $(PYTEST) ) || status=1; fi; \
+	  wait $$sk || status=1; cat $(RESULTS)/soak.log; \
+	elif [ $$status = 0 ]; then ( $(PYTEST) ) || status=1; ( $(SOAK) ) || status=1; fi; \
 	wait $$side || { echo "make test: the background builds failed:"; tail -n 40 $(RESULTS)/side-builds.log; \
 	  status=1; }; \
 	exit $$status
@@ -80,7 +87,7 @@ test: build lint
 # fuzz only check).
 side-builds: colcon-build fuzz-build
 
-# For iterating: the same linters, gtests, rostests and Python tests without the long robustness_soak, the colcon
+# For iterating: the same linters, gtests, rostests and Python tests without the 2 min robustness_soak, the colcon
 # build, the install check and the fuzzer (CI runs `make test`).
 QUICK_ROSTESTS := $(patsubst $(ROOT)/test/ros/%,run_tests_dkff_localization_rostest_test_ros_%,\
   $(sort $(wildcard $(ROOT)/test/ros/*.test)))
@@ -100,8 +107,7 @@ test-multihost: build
 	$(SOURCE_WS) && rostest dkff_localization multihost_link_cut.test && \
 	  rostest dkff_localization multihost_delay_loss.test
 
-# The 2 min soak (test/soak): on 2026-12-18 after the merges it failed its bounds in 2 of 2 runs on the loaded
-# machine (one sample 2.2-2.6 m off within its own 3 sigma; RSS +5.4 %): not in make test until understood.
+# The 2 min soak alone (make test runs it beside the rostests; docs/ROBUSTNESS.md, Soak).
 test-soak: build
 	$(SOURCE_WS) && rostest dkff_localization robustness_soak.test
 

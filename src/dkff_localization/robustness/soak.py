@@ -199,6 +199,8 @@ def analyze(samples, warmup_fraction=0.15):
         "rss_mb_by_quarter": [w[-1]["rss_mb"] for w in q],
         "lag_s_first": _median(s["lag_s"] for s in q[0]),
         "lag_s_last": _median(s["lag_s"] for s in q[-1]),
+        # A stall shows here: the output is extrapolated for as long (docs/ROBUSTNESS.md, Soak).
+        "lag_s_max": max((s["lag_s"] for s in steady if math.isfinite(s["lag_s"])), default=float("nan")),
         "error_m_median": _median(s["error_m"] for s in steady),
         "error_m_max": max((s["error_m"] for s in steady if math.isfinite(s["error_m"])), default=float("nan")),
         "samples_over_1_5_m": sum(1 for s in steady if s["error_m"] > 1.5),
