@@ -22,6 +22,15 @@ def processed(status):
     return sum(f.used + f.rejected_gate + f.rejected_invalid + f.dropped_late for f in status.filters)
 
 
+def counters(status):
+    """Totals over the inputs of the counters that explain an excursion: measurements dropped late, gated out,
+    held back (waiting), GPS re-initializations, and the inputs excluded at the moment."""
+    f = status.filters
+    return {"dropped_late": sum(x.dropped_late for x in f), "gated": sum(x.rejected_gate for x in f),
+            "waiting": sum(x.waiting for x in f), "reinitializations": sum(x.reinitializations for x in f),
+            "excluded": [x.name for x in f if x.excluded]}
+
+
 def fusion_lag_s(status):
     """[s] of ROS time between the status stamp and the newest measurement fused by any local filter."""
     stamps = [f.last_stamp.to_sec() for f in status.filters if f.last_stamp.to_sec() > 0.0]
@@ -115,6 +124,8 @@ class SoakRecorder:
                           "error_m": error_m, "stddev_m": stddev_m, "truth_gap_s": gap_s,
                           "newest_distance_m": newest_m,
                           "non_finite": self.non_finite}
+                if status:
+                    sample.update(counters(status))
             self.samples.append(sample)
             time.sleep(period_s)
         return self.samples
@@ -188,6 +199,8 @@ def analyze(samples, warmup_fraction=0.15):
         "rss_mb_by_quarter": [w[-1]["rss_mb"] for w in q],
         "lag_s_first": _median(s["lag_s"] for s in q[0]),
         "lag_s_last": _median(s["lag_s"] for s in q[-1]),
+        # A stall shows here: the output is extrapolated for as long (docs/ROBUSTNESS.md, Soak).
+        "lag_s_max": max((s["lag_s"] for s in steady if math.isfinite(s["lag_s"])), default=float("nan")),
         "error_m_median": _median(s["error_m"] for s in steady),
         "error_m_max": max((s["error_m"] for s in steady if math.isfinite(s["error_m"])), default=float("nan")),
         "samples_over_1_5_m": sum(1 for s in steady if s["error_m"] > 1.5),
