@@ -140,6 +140,7 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   }
   if (!heading_lost_since_s_) {
     heading_lost_since_s_ = t_s;
+    heading_track_from_s_ = previous_s + 1e-6;  // after the last stamp before the silence: never across it
     std::ostringstream s;
     s << "heading lost: yaw stddev " << yaw_stddev_rad << " rad at t = " << t_s << " s, "
       << t_s - previous_s << " s after the measurement before it; inputs wait for a "
@@ -161,7 +162,10 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   }
   if (slot.reinit) {
     std::string problem;
-    if (auto s = slot.reinit->trackSince(*heading_lost_since_s_, &problem)) {
+    // The fixes of the silence count (a link's backlog: dropped as late, but they still feed the track), and
+    // the track is the newest one: live, the first 0.5 s after a 10 s cut left only 0.6-1.1 s of the 2 s
+    // the fusion has to be back in, most of it waiting for the TCP retransmission.
+    if (auto s = slot.reinit->trackSince(heading_track_from_s_, &problem)) {
       std::ostringstream why;
       why << "the heading was lost (yaw stddev above " << max_yaw_stddev_rad << " rad since t = "
           << *heading_lost_since_s_ << " s)";

@@ -43,12 +43,22 @@ double InputWatermark::fuseUntil(double now_s, double wall_s) const {
   return limit_s;
 }
 
+bool InputWatermark::silent(double wall_s) const {
+  return std::all_of(inputs_.begin(), inputs_.end(),
+                     [&](const Input& in) { return wall_s - in.arrival_wall_s > patience_s_; });
+}
+
+void InputWatermark::released(double until_s) {
+  if (std::isfinite(until_s)) released_s_ = std::max(released_s_, until_s);
+}
+
 void InputWatermark::reset(double wall_s) {
   for (Input& in : inputs_) {
     in = Input();
     in.arrival_wall_s = wall_s;
   }
   started_ = false;
+  released_s_ = -std::numeric_limits<double>::infinity();
 }
 
 }  // namespace dkff_localization

@@ -66,7 +66,7 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   core_ = std::make_unique<LocalizerCore>(
       params, tf_buffer_, [this](LocalizerCore::LogLevel level, const std::string& text) { logFromCore(level, text); });
   tf_listener_ = std::make_unique<TfListener>(*tf_buffer_, nh_, [this] {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<FairMutex> lock(mutex_);
     core_->staticTransformsChanged();
   });
 
@@ -103,28 +103,39 @@ Localizer::Localizer(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pn
   diagnostics_ = std::make_unique<diagnostic_updater::Updater>(nh_, pnh_, pnh_.getNamespace());
   diagnostics_->setHardwareID("dkff_localization");
   diagnostics_->add("filter", [this](diagnostic_updater::DiagnosticStatusWrapper& stat) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<FairMutex> lock(mutex_);
     fillFilterDiagnostics(*core_, ros::Time::now().toSec(), stat);
   });
   for (std::size_t i = 0; i < params.inputs.size(); ++i) {
     diagnostics_->add("input " + params.inputs[i].name, [this, i](diagnostic_updater::DiagnosticStatusWrapper& stat) {
-      std::lock_guard<std::mutex> lock(mutex_);
+      std::lock_guard<FairMutex> lock(mutex_);
       fillInputDiagnostics(*core_, i, ros::Time::now().toSec(), stat);
     });
   }
 
+  // The fusion ticks in the inputs' queue, after the callbacks before it; the output ticks on its own thread.
+  ros::NodeHandle output_nh(nh_);
+  output_nh.setCallbackQueue(&output_queue_);
   if (ros::Time::isSimTime()) {
     // Ticks from /clock itself: roscpp's ros::Timer wakes every millisecond of wall time under sim time to
     // look at the clock (3 % of a core idle); this callback runs once per clock message and works on ticks only.
     clock_sub_ = nh_.subscribe("/clock", 10, &Localizer::onClock, this, ros::TransportHints().tcpNoDelay());
+    output_clock_sub_ =
+        output_nh.subscribe("/clock", 10, &Localizer::onOutputClock, this, ros::TransportHints().tcpNoDelay());
   } else {
     timer_ = nh_.createTimer(ros::Duration(1.0 / params.frequency_hz), &Localizer::onTimer, this);
+    output_timer_ = output_nh.createTimer(ros::Duration(1.0 / params.frequency_hz), &Localizer::onOutputTimer, this);
   }
+  output_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &output_queue_);
+  output_spinner_->start();
   ROS_INFO("dkff_localization: %s model, %s profile, %zu inputs, output at %.1f Hz", params.model.c_str(),
            params.carProfile() ? "car" : "skid", params.inputs.size(), params.frequency_hz);
 }
 
 Localizer::~Localizer() {
+  output_spinner_->stop();  // before the members its callbacks use
+  output_clock_sub_.shutdown();
+  output_timer_.stop();
   tf_listener_.reset();
   if (map_spinner_) map_spinner_->stop();
   region_timer_.stop();
@@ -133,7 +144,7 @@ Localizer::~Localizer() {
   const std::string& path = core_->params().time_offsets_file;
   if (path.empty()) return;
   std::string error;
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<FairMutex> lock(mutex_);
   try {
     if (!writeTimeOffsetSeeds(*core_, path, ros::Time::now().toSec(), &error)) {
       std::cerr << "[ERROR] dkff_localization: time offsets not saved: " << error << std::endl;
@@ -148,7 +159,7 @@ void Localizer::subscribeInputs() {
   sequence_gaps_.assign(inputs.size(), SequenceGaps());
   const MessageGate gate = [this](std::size_t input, std::uint32_t seq, double stamp_s,
                                   const std::function<void(LocalizerCore&, double)>& deliver) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<FairMutex> lock(mutex_);
     countSequence(input, seq);
     deliver(*core_, receiveTime(stamp_s));
   };
@@ -157,7 +168,7 @@ void Localizer::subscribeInputs() {
     if (!inputs[i].camera_info_topic.empty()) {
       using InfoPtr = sensor_msgs::CameraInfoConstPtr;
       boost::function<void(const InfoPtr&)> cb = [this, i](const InfoPtr& m) {
-        std::lock_guard<std::mutex> lock(mutex_);
+        std::lock_guard<FairMutex> lock(mutex_);
         core_->addCameraInfo(i, *m);
       };
       subscribers_.push_back(nh_.subscribe<sensor_msgs::CameraInfo>(inputs[i].camera_info_topic, 1, cb));
@@ -188,24 +199,37 @@ void Localizer::countSequence(std::size_t input, std::uint32_t seq) {
   g.last = seq;
 }
 
-void Localizer::onClock(const rosgraph_msgs::ClockConstPtr& msg) {
+bool Localizer::dueTick(double t_s, double& next_s) {
   // On the grid of output periods, as dkff_replay ticks; a clock that went back (a bag loop) starts again.
-  const double t_s = msg->clock.toSec(), period_s = 1.0 / core_->params().frequency_hz;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);  // a nodelet manager may run two clock callbacks at once
-    if (t_s < next_tick_s_ && next_tick_s_ - t_s <= period_s) return;
-    next_tick_s_ = (std::floor(t_s / period_s) + 1.0) * period_s;
-  }
-  tick(msg->clock);
+  const double period_s = 1.0 / core_->params().frequency_hz;
+  std::lock_guard<FairMutex> lock(mutex_);  // a nodelet manager may run two clock callbacks at once
+  if (t_s < next_s && next_s - t_s <= period_s) return false;
+  next_s = (std::floor(t_s / period_s) + 1.0) * period_s;
+  return true;
 }
 
-void Localizer::onTimer(const ros::TimerEvent&) { tick(ros::Time::now()); }
+void Localizer::onClock(const rosgraph_msgs::ClockConstPtr& msg) {
+  if (dueTick(msg->clock.toSec(), next_tick_s_)) fuse(msg->clock);
+}
 
-void Localizer::tick(const ros::Time& now) {
+void Localizer::onOutputClock(const rosgraph_msgs::ClockConstPtr& msg) {
+  if (dueTick(msg->clock.toSec(), next_output_tick_s_)) output(msg->clock);
+}
+
+void Localizer::onTimer(const ros::TimerEvent&) { fuse(ros::Time::now()); }
+
+void Localizer::onOutputTimer(const ros::TimerEvent&) { output(ros::Time::now()); }
+
+void Localizer::fuse(const ros::Time& now) {
   if (now.isZero()) return;  // use_sim_time without /clock yet
+  std::lock_guard<FairMutex> lock(mutex_);
+  core_->update(now.toSec());
+}
+
+void Localizer::output(const ros::Time& now) {
+  if (now.isZero()) return;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
-    core_->update(now.toSec());
+    std::lock_guard<FairMutex> lock(mutex_);
     publishStatus(now);
     publish(now);
   }
@@ -287,7 +311,7 @@ void Localizer::sendTransform(const geometry_msgs::TransformStamped& t) {
 }
 
 void Localizer::onMap(const HdMapConstPtr& msg) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<FairMutex> lock(mutex_);
   core_->setMap(*msg);
   ROS_INFO("dkff_localization: map with %zu polylines and %zu landmarks", msg->polylines.size(),
            msg->landmarks.size());
@@ -297,7 +321,7 @@ void Localizer::onMapRegionTimer(const ros::SteadyTimerEvent&) {
   const MapParams& mp = core_->params().map;
   core::Vector3 center;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<FairMutex> lock(mutex_);
     core::Vector x;
     core::Matrix P;
     if (!core_->estimate(ros::Time::now().toSec(), x, P)) return;  // no estimate: nowhere to ask for
@@ -319,18 +343,18 @@ void Localizer::onMapRegionTimer(const ros::SteadyTimerEvent&) {
     ROS_WARN_THROTTLE(10.0, "dkff_localization: call to %s failed", region_client_.getService().c_str());
     return;
   }
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<FairMutex> lock(mutex_);
   core_->setMap(srv.response.map, center);
 }
 
 void Localizer::onPoseTopic(const geometry_msgs::PoseWithCovarianceStampedConstPtr& msg, const char* source) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<FairMutex> lock(mutex_);
   std::string problem;
   if (!core_->setPose(*msg, &problem)) ROS_WARN("dkff_localization: %s ignored: %s", source, problem.c_str());
 }
 
 bool Localizer::onSetPose(SetPose::Request& req, SetPose::Response& res) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<FairMutex> lock(mutex_);
   std::string problem;
   res.success = core_->setPose(req.pose, &problem);
   res.message = res.success ? "pose set" : problem;
@@ -338,13 +362,13 @@ bool Localizer::onSetPose(SetPose::Request& req, SetPose::Response& res) {
 }
 
 bool Localizer::onReset(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<FairMutex> lock(mutex_);
   core_->reset("~reset service called");
   return true;
 }
 
 bool Localizer::onSaveTimeOffsets(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  std::lock_guard<FairMutex> lock(mutex_);
   const double now_s = ros::Time::now().toSec();
   res.message = timeOffsetSeedsYaml(*core_, now_s);
   const std::string& path = core_->params().time_offsets_file;

@@ -132,6 +132,31 @@ std::string LocalizerCore::stampProblem(double stamp_s, double now_s) const {
   return std::string();
 }
 
+bool LocalizerCore::droppedAsLate(InputSlot& slot, double stamp_s, double now_s) {
+  const double t_s = stamp_s + slot.params.time_offset_s;
+  if (!initialized() || !watermark_.late(t_s, params_.dkff.out_of_order_window_s)) return false;
+  ++slot.stats.dropped_late;
+  std::ostringstream s;
+  s << "message dropped as late: its time " << t_s << " s is more than out_of_order_window before the time "
+    << "the fusion was released to (a backlog delivered after a silence, e.g. a link cut)";
+  warn(slot, WarnKind::kDroppedByFilter, s.str(), now_s);
+  return true;
+}
+
+bool LocalizerCore::feedsTrack(const InputParams& p) {
+  return p.type == InputType::kGps ||
+         (p.use_yaw_rate && (p.type == InputType::kOdometry || p.type == InputType::kTwist || p.type == InputType::kImu));
+}
+
+void LocalizerCore::feedTrack(const InputParams& p, const Conversion& c, double t_s) {
+  if (c.status != Conversion::Status::kOk || c.measurements.empty() || !initialized()) return;
+  if (auto w = yawRateOf(p, c.measurements.front())) {
+    for (auto& other : inputs_) {
+      if (other.reinit) other.reinit->addYawRate(t_s, *w);
+    }
+  }
+}
+
 void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
   InputSlot& slot = inputs_.at(input);
   switch (c.status) {
@@ -152,6 +177,9 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
       ++slot.stats.not_ready;
       slot.stats.last_problem = c.problem;
       warn(slot, WarnKind::kWaiting, "waiting: " + c.problem, now_s);
+      // It has reached its stamp all the same: the fusion need not wait its patience for it (camera lines
+      // before their CameraInfo held the start-up back by 0.5 s).
+      if (c.stamp_s > 0.0) watermark_.received(input, c.stamp_s + slot.params.time_offset_s, steadySeconds());
       return;
     case Conversion::Status::kOk:
       break;
@@ -172,7 +200,7 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     // A valid message with nothing to fuse (no landmark in view) still shows that the input has reached its
     // stamp: without it the fusion would wait the watermark's patience for this input (0.5 s of prediction
     // in every stretch without landmarks).
-    if (wait_for_inputs_ && c.stamp_s > 0.0) watermark_.received(input, t_s, steadySeconds());
+    if (c.stamp_s > 0.0) watermark_.received(input, t_s, steadySeconds());
     return;
   }
   if (!initialized() && params_.initialization.mode == "pose") maybeInitializeAtPose(t_s);
@@ -187,7 +215,7 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     return;
   }
   holdUnassociable(slot, c, t_s, now_s);
-  if (wait_for_inputs_) watermark_.received(input, t_s, steadySeconds());
+  watermark_.received(input, t_s, steadySeconds());  // also without waiting: silent() needs the arrivals
   if (holdWhileHeadingLost(slot, c, t_s, now_s)) return;
   for (auto& m : c.measurements) {
     wrapForAugmentedState(slot, m);
@@ -350,7 +378,12 @@ void LocalizerCore::update(double now_s) {
   }
 
   if (!initialized()) return;
-  dkff_->processUntil(wait_for_inputs_ ? watermark_.fuseUntil(now_s, steadySeconds()) : now_s);
+  const double wall_s = steadySeconds();
+  const double until_s = wait_for_inputs_ ? watermark_.fuseUntil(now_s, wall_s) : now_s;
+  // What the watermark releases is final; without it the filter fuses up to the clock whatever has arrived,
+  // and only a total silence closes the past (a sensor's usual latency must not count as late).
+  if (wait_for_inputs_ || watermark_.silent(wall_s)) watermark_.released(until_s);
+  dkff_->processUntil(until_s);
   if (!dkff_->state().allFinite() || !dkff_->covariance().allFinite()) {
     log(LogLevel::kError, "the estimate became non-finite");
     reset("non-finite estimate");
@@ -402,7 +435,7 @@ LocalFilterStatusArray LocalizerCore::filterStatus(const ros::Time& stamp) const
     f.used = s.used;
     f.rejected_gate = s.rejected_gate;
     f.rejected_invalid = s.rejected_invalid + slot.stats.invalid;
-    f.dropped_late = s.dropped_late;
+    f.dropped_late = s.dropped_late + slot.stats.dropped_late;
     f.nis = s.nis;
     f.nis_average = s.nis_average;
     f.consistency = s.consistency;

@@ -56,7 +56,13 @@ void LocalizerCore::submitMessage(std::size_t input, const Msg& msg, double now_
     apply(input, Conversion::invalid(stamp_problem), now_s);
     return;
   }
+  // Before the conversion, so that a link's backlog costs no conversions; but GPS fixes and yaw rates are
+  // converted all the same: they make the track a lost heading is re-initialized from (heading_loss.cpp).
+  const bool late = droppedAsLate(slot, stamp_s, now_s);
+  if (late && !feedsTrack(slot.params)) return;
   Conversion c = convert(msg, context(slot));
+  if (late) return feedTrack(slot.params, c, stamp_s + slot.params.time_offset_s);
+  if (c.status == Conversion::Status::kNotReady && c.stamp_s <= 0.0) c.stamp_s = stamp_s;
   if (c.status == Conversion::Status::kWaitForTransform && now_s - stamp_s < params_.transform_timeout_s) {
     // Keep a copy and retry at the next update: a transform is often just a little behind.
     auto copy = std::make_shared<const Msg>(msg);

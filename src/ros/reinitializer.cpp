@@ -11,6 +11,8 @@ namespace {
 /// [m] the tightest curve a track may follow and still count as self-consistent (its sagitta L^2 / (8 r) is
 /// allowed as deviation from the fitted line, besides three fix standard deviations).
 constexpr double kMinCurveRadiusM = 10.0;
+/// [s] the longest interval between consecutive fixes of one track (10 Hz GPS losing a few fixes stays within).
+constexpr double kMaxFixGapS = 1.0;
 }  // namespace
 
 Reinitializer::Reinitializer(const InitializationParams& params, const core::StateIndex& idx, double after_s)
@@ -67,6 +69,14 @@ std::optional<InitialState> Reinitializer::check(double now_s, std::uint64_t use
 std::optional<InitialState> Reinitializer::fromTrack(double since_s, std::string* problem) const {
   std::size_t oldest = 0;
   while (oldest < fixes_.size() && fixes_[oldest].stamp_s < since_s) ++oldest;
+  // Never across a hole in the fixes (a link cut's backlog may hold the cut's first and last seconds only): the
+  // newest stretch without one.
+  for (std::size_t i = fixes_.size(); i > oldest + 1; --i) {
+    if (fixes_[i - 1].stamp_s - fixes_[i - 2].stamp_s > kMaxFixGapS) {
+      oldest = i - 1;
+      break;
+    }
+  }
   if (fixes_.size() - oldest < 3) return std::nullopt;
   // The newest suffix of the track that is heading_distance long.
   const core::Vector3& last = fixes_.back().fix.antenna_map_m;

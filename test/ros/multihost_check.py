@@ -269,12 +269,17 @@ class MultiHost(unittest.TestCase):
             d.history.dump(os.path.join(net.dir, "consumer.json"))
             self.check_clean(d, "link cut")
             rates = output_rates(d.history.since(t_cut - 2.0), t_cut - 2.0, t_up + 5.0)
+            # Never confidently wrong: every estimate after the link is up within 3 sigma + 0.5 m of the truth.
+            after = [e for ln in d.history.since(t_up) for e in ln["errors"]]
+            wrong = [(round(s, 2), round(err, 2), round(sd, 3)) for s, err, sd in after if err > 3.0 * sd + 0.5]
             self.figures.update(
                 stale_after_s={n: round(v, 2) for n, v in stale_at.items()},
                 stddev_m=(round(stddev_before, 3), round(during["last"][1], 3)),
                 resumed_after_s={n: round(v, 2) for n, v in resumed_at.items()},
                 stddev_back_within_2x_after_s=round(back - t_up, 2) if back else None,
-                min_output_rate_hz=round(min(rates), 1) if rates else None)
+                min_output_rate_hz=round(min(rates), 1) if rates else None,
+                max_error_after_m=round(max(e[1] for e in after), 3) if after else None,
+                confidently_wrong=(len(wrong), len(after), wrong[:3]))
             self.assertEqual(len(stale_at), len(SENSOR_INPUTS), "inputs not reported stale: %s" % self.figures)
             self.assertGreater(during["last"][1], 1.5 * stddev_before, "covariance did not grow: %s" % self.figures)
             self.assertGreater(during["last"][0], before["last"][0] + 8.0, "the estimate stopped during the cut")
@@ -282,6 +287,7 @@ class MultiHost(unittest.TestCase):
             self.assertLessEqual(max(resumed_at.values()), 2.0, "fusion resumed too late: %s" % self.figures)
             self.assertTrue(rates and min(rates) >= 0.8 * OUTPUT_HZ, "output rate not kept: %s" % self.figures)
             self.assertTrue(back, "the covariance did not come back: %s" % self.figures)
+            self.assertEqual(wrong, [], "confidently wrong after the cut: %s" % self.figures)
 
     def scenario_delay_loss(self):
         (nominal, _), (lossy, late, refilters) = parallel(

@@ -1,6 +1,8 @@
 // LocalizerCore after a total outage (docs/ROBUSTNESS.md, guarantee 21, the multi-host link cut): the heading is
 // lost, measurements wait, and the filter is re-initialized from the GPS track or a direct heading measurement.
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -78,6 +80,50 @@ TEST_F(ReliabilityTest, TheHoleInABacklogDeliveredAfterALinkCutIsASilence) {
   double e = 0.0, sd = 0.0;
   error(60.0, truth, e, sd);
   EXPECT_LT(e, 1.0);
+}
+
+// The live link cut with the node's watermark (wait_for_inputs under sim time): while every input is silent
+// the fusion is released up to the clock, and the backlog TCP delivers when the link is back, seconds older
+// than that, is dropped as late before its conversion (counted). Fused, a 10 s backlog kept the node's one
+// callback thread busy for 2.2 s without output, and a GPS backlog fused without the odometry's was 1.4 m off
+// with a 0.13 m stddev (multihost_link_cut, 25 Dec). The backlog's GPS fixes and yaw rates still make the
+// track: the heading is re-initialized from the cut's last 15 m at the first fix after the backlog, not after
+// another 0.6-1.1 s of driving. Connection after connection, GPS last.
+TEST_F(ReliabilityTest, ALinkCutBacklogIsDroppedAsLateAndItsFixesMakeTheTrack) {
+  tree_["inputs"].setSize(3);  // GPS, odometry, IMU
+  Vehicle truth = start(30.0, false);
+  core_->setWaitForInputs(true);
+  drive(truth, 30.0, 30.5, true, false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));  // past the watermark's patience (wall time)
+  truth.v = 6.0, truth.w = 0.15;
+  std::vector<std::pair<double, Vehicle>> held;
+  for (int k = 0; k < 500; ++k) {  // the cut: the vehicle turns by 1.5 rad, the clock ticks, nothing arrives
+    const double t = 30.5 + 0.02 * k;
+    if (k == 350) truth.w = 0.0;  // straight for its last 3 s
+    truth.step(0.02);
+    held.emplace_back(t, truth);
+    core_->update(t);
+  }
+  const double now_s = 40.5;
+  for (const auto& [t, v] : held) core_->addOdometry(1, odom(t, v), now_s);
+  for (const auto& [t, v] : held) core_->addImu(2, imu(t, v), now_s);
+  for (std::size_t k = 0; k < held.size(); k += 5) core_->addGps(0, fix(held[k].first, held[k].second), now_s);
+  core_->update(now_s);
+  // Released up to the last tick (40.48 s): everything more than 0.5 s before it is late.
+  // (The stamps' nanoseconds decide the one at 39.98 s.)
+  const auto late = static_cast<double>(std::count_if(
+      held.begin(), held.end(), [&](const auto& h) { return h.first < held.back().first - 0.5; }));
+  EXPECT_GT(late, 470.0);
+  EXPECT_NEAR(static_cast<double>(core_->inputStats(1).dropped_late), late, 1.0);
+  EXPECT_EQ(core_->filterStatus(ros::Time(now_s)).filters[1].dropped_late, core_->inputStats(1).dropped_late);
+  EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
+  EXPECT_LE(core_->inputStats(0).waiting, 1u) << log_;  // the track was there: no fix waited for more
+  EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
+  double e = 0.0, sd = 0.0;
+  error(now_s, truth, e, sd);
+  EXPECT_LT(e, 1.0);
+  double worst_m = 0.0;
+  EXPECT_EQ(confidentlyWrongWhileDriving(truth, now_s, 60.0, &worst_m), 0) << "worst " << worst_m << " m\n" << log_;
 }
 
 // The live link cut, run 2 of 25 Dec: the steering input's socket held its whole cut, and its backlog filled

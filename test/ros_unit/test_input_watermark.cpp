@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <utility>
 #include <vector>
@@ -34,6 +35,25 @@ TEST(InputWatermark, HoldsBeforeTheNextMessageDueFromEachDeliveringInput) {
   EXPECT_NEAR(w.fuseUntil(10.0, 0.6), 1.23, 1e-9);
   w.reset(0.6);
   EXPECT_EQ(w.fuseUntil(10.0, 1.2), 10.0);
+}
+
+// After a total silence (a link cut) the fusion is released up to the clock; what arrives afterwards more than
+// out_of_order_window older than that is late (dropped before its conversion, LocalizerCore::droppedAsLate).
+TEST(InputWatermark, WhatIsOlderThanTheReleaseByTheWindowIsLate) {
+  InputWatermark w(2, 0.0, 0.5);
+  EXPECT_FALSE(w.late(-1e9, 0.5));  // nothing released yet
+  w.received(0, 10.0, 1.0);
+  w.received(1, 10.0, 1.0);
+  EXPECT_FALSE(w.silent(1.4));
+  EXPECT_TRUE(w.silent(1.6));  // nothing from either for more than the patience
+  w.released(w.fuseUntil(20.0, 1.6));  // both silent: up to the clock
+  w.released(15.0);                    // never back
+  EXPECT_TRUE(w.late(19.4, 0.5));
+  EXPECT_FALSE(w.late(19.6, 0.5));
+  w.released(std::numeric_limits<double>::infinity());  // ignored
+  EXPECT_FALSE(w.late(19.6, 0.5));
+  w.reset(2.0);
+  EXPECT_FALSE(w.late(0.0, 0.5));
 }
 
 nav_msgs::Odometry odomAt(double t_s) {

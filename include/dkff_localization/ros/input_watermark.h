@@ -24,7 +24,16 @@ class InputWatermark {
   /// now_s, or earlier: half a period after the newest measurement of each input still delivering at wall_s
   /// (-infinity while one that has delivered nothing yet may still start).
   double fuseUntil(double now_s, double wall_s) const;
-  /// Forgets every input, as at construction at wall_s.
+  /// Whether nothing arrived from any input for the patience at wall_s (a total silence: a link cut).
+  bool silent(double wall_s) const;
+  /// The fusion was released up to until_s [s] (fuseUntil, or the clock after a total silence).
+  void released(double until_s);
+  /// Whether a measurement at t_s arrives late: more than window_s before the furthest release. Nothing that
+  /// old is fused any more, so it is dropped before it is converted: after a link cut the connections deliver
+  /// the cut's TCP backlog, seconds of every input, in one burst (multihost_link_cut: 2.2 s without output
+  /// while it was converted and fused, and a GPS backlog fused without the odometry's was confidently wrong).
+  bool late(double t_s, double window_s) const { return t_s < released_s_ - window_s; }
+  /// Forgets every input and the release, as at construction at wall_s.
   void reset(double wall_s);
 
  private:
@@ -35,6 +44,7 @@ class InputWatermark {
   };
   std::vector<Input> inputs_;
   bool started_ = false;  ///< a message of any input since the construction or reset
+  double released_s_ = -std::numeric_limits<double>::infinity();  ///< the furthest release [s]
   double patience_s_;
 };
 

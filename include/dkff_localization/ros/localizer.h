@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "dkff_localization/ros/fair_mutex.h"
 #include "dkff_localization/ros/localizer_core.h"
 #include "dkff_localization/ros/tf_listener.h"
 
@@ -53,9 +54,15 @@ class Localizer {
   /// One subscription per input, through its type's channel (input_registry.h).
   void subscribeInputs();
   void onTimer(const ros::TimerEvent& e);
+  void onOutputTimer(const ros::TimerEvent& e);
   void onClock(const rosgraph_msgs::ClockConstPtr& msg);
-  /// One output tick: fuse up to `now`, publish what is due.
-  void tick(const ros::Time& now);
+  void onOutputClock(const rosgraph_msgs::ClockConstPtr& msg);
+  /// Whether sim time t_s [s] is on or past the grid tick next_s of the output period (advances it).
+  bool dueTick(double t_s, double& next_s);
+  /// One fusion tick (with the inputs' callbacks, in their order): fuse up to `now`.
+  void fuse(const ros::Time& now);
+  /// One output tick (on its own thread): publish the estimate at `now`, ~local_filters and diagnostics.
+  void output(const ros::Time& now);
   void publish(const ros::Time& now);
   void publishStatus(const ros::Time& now);
   void sendTransform(const geometry_msgs::TransformStamped& t);
@@ -78,16 +85,20 @@ class Localizer {
   std::shared_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<TfListener> tf_listener_;  ///< started after core_ and stopped first (it calls into core_)
 
-  std::mutex mutex_;  ///< serializes every call into core_ (nodelet callbacks run on several threads)
+  FairMutex mutex_;  ///< serializes every call into core_ (nodelet callbacks run on several threads), in turn
   std::unique_ptr<LocalizerCore> core_;
 
   std::vector<ros::Subscriber> subscribers_;
   ros::Subscriber map_sub_, initial_pose_sub_, set_pose_sub_;
   ros::Publisher odom_pub_, pose_pub_, status_pub_, tf_pub_;
   ros::ServiceServer set_pose_srv_, reset_srv_, save_offsets_srv_;
-  ros::Timer timer_;         ///< output ticks on system time
-  ros::Subscriber clock_sub_;  ///< output ticks with use_sim_time
-  double next_tick_s_ = 0.0;   ///< [s] sim time of the next output tick
+  ros::Timer timer_, output_timer_;  ///< fusion and output ticks on system time
+  ros::Subscriber clock_sub_, output_clock_sub_;  ///< fusion and output ticks with use_sim_time
+  double next_tick_s_ = 0.0, next_output_tick_s_ = 0.0;  ///< [s] sim time of the next fusion / output tick
+  // The output has its own queue and thread: a burst of input callbacks (a link's backlog) or a long fusion in
+  // the inputs' queue does not delay it; it waits only for the mutex, which each callback holds briefly.
+  ros::CallbackQueue output_queue_;
+  std::unique_ptr<ros::AsyncSpinner> output_spinner_;
   std::unique_ptr<diagnostic_updater::Updater> diagnostics_;
 
   // The region service is called from its own queue and thread, so a slow map server never blocks fusion.

@@ -41,6 +41,7 @@ struct InputStats {
   std::uint64_t delayed = 0;           ///< waited for a transform
   std::uint64_t dropped_duplicate = 0;  ///< exact copies (stamp and content) of a message within the window
   std::uint64_t too_large = 0;         ///< arrays beyond robustness.max_array_size (also counted invalid)
+  std::uint64_t dropped_late = 0;      ///< older than the fusion's release - out_of_order_window (backlogs)
   std::uint64_t waiting = 0;           ///< map-relative measurements held back: estimate too uncertain to associate
   std::uint64_t no_map_candidate = 0;  ///< detections (map_id 0) with no map element in range: not fused
   std::uint64_t reinitializations = 0;  ///< GPS inputs: re-initializations from this input's track
@@ -180,6 +181,12 @@ class LocalizerCore {
   template <class Msg, class Fn>
   void submitMessage(std::size_t input, const Msg& msg, double now_s, Fn convert);
   void apply(std::size_t input, Conversion c, double now_s);
+  /// Counts and drops a message older than the watermark's release - out_of_order_window (input_watermark.h).
+  bool droppedAsLate(InputSlot& slot, double stamp_s, double now_s);
+  /// Whether an input's messages feed the re-initialization's track (GPS fixes, yaw rates), late ones too.
+  static bool feedsTrack(const InputParams& p);
+  /// A late message's yaw rate for the track (its GPS fix went in during the conversion).
+  void feedTrack(const InputParams& p, const Conversion& c, double t_s);
   /// Wraps a measurement of the slot's input for the augmented state: its time offset, its calibration.
   void wrapForAugmentedState(const InputSlot& slot, core::Measurement& m) const;
   /// The vehicle model augmented with the inputs' online time offsets and calibrations; null when none.
@@ -213,6 +220,7 @@ class LocalizerCore {
   std::uint64_t reinitializations_ = 0;
   double last_reinitialization_s_ = -1.0;
   std::optional<double> heading_lost_since_s_;  ///< stamp at which the yaw stddev passed max_heading_stddev
+  double heading_track_from_s_ = 0.0;  ///< the start of that silence: GPS fixes since then make the track
   std::set<double> received_stamps_;  ///< stamps handed to the filter, not fused yet (heading_loss.cpp)
   InputWatermark watermark_;
   bool wait_for_inputs_ = false;
