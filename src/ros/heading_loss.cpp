@@ -125,8 +125,11 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   if (!heading_lost_since_s_ && t_s - previous_s < kMinSilenceForHeadingLoss_s) return false;
   // A backlog's message from before the hole is fused as usual and does not end the loss, although its short
   // prediction stays below the limit (live, ending it there let the messages after the hole in again: 118-300 m
-  // off with a 15 m stddev).
-  if (heading_lost_since_s_ && t_s < *heading_lost_since_s_) return false;
+  // off with a 15 m stddev). From before the hole: not after its start. Another connection's message inside
+  // the hole but before the one that revealed it waits as well (live, with the older part of the backlog
+  // dropped as late, odometry and IMU from the hole's last 0.04 s were fused at its 20 rad yaw stddev, and the
+  // estimate drove off 7-151 m with a 0.4 m stddev).
+  if (heading_lost_since_s_ && t_s < heading_track_from_s_) return false;
   // A hole after measurements still queued (a backlog): the filter fuses those first, so that the prediction
   // spans the hole only (judged from the filter time, a 0.7 s hole inside a live backlog read as 12.6 rad).
   if (!heading_lost_since_s_ && previous_s > dkff_->time() + 1e-6) dkff_->processUntil(previous_s);

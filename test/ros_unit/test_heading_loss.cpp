@@ -105,7 +105,11 @@ TEST_F(ReliabilityTest, ALinkCutBacklogIsDroppedAsLateAndItsFixesMakeTheTrack) {
     core_->update(t);
   }
   const double now_s = 40.5;
-  for (const auto& [t, v] : held) core_->addOdometry(1, odom(t, v), now_s);
+  // The odometry's publisher queue kept its last 0.3 s only: the IMU's messages from before those, inside the
+  // hole the odometry's revealed, come after it and must wait too.
+  for (const auto& [t, v] : held) {
+    if (t < 39.0 || t >= 40.2) core_->addOdometry(1, odom(t, v), now_s);
+  }
   for (const auto& [t, v] : held) core_->addImu(2, imu(t, v), now_s);
   for (std::size_t k = 0; k < held.size(); k += 5) core_->addGps(0, fix(held[k].first, held[k].second), now_s);
   core_->update(now_s);
@@ -114,8 +118,8 @@ TEST_F(ReliabilityTest, ALinkCutBacklogIsDroppedAsLateAndItsFixesMakeTheTrack) {
   const auto late = static_cast<double>(std::count_if(
       held.begin(), held.end(), [&](const auto& h) { return h.first < held.back().first - 0.5; }));
   EXPECT_GT(late, 470.0);
-  EXPECT_NEAR(static_cast<double>(core_->inputStats(1).dropped_late), late, 1.0);
-  EXPECT_EQ(core_->filterStatus(ros::Time(now_s)).filters[1].dropped_late, core_->inputStats(1).dropped_late);
+  EXPECT_NEAR(static_cast<double>(core_->inputStats(2).dropped_late), late, 1.0);
+  EXPECT_EQ(core_->filterStatus(ros::Time(now_s)).filters[2].dropped_late, core_->inputStats(2).dropped_late);
   EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
   EXPECT_LE(core_->inputStats(0).waiting, 1u) << log_;  // the track was there: no fix waited for more
   EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
