@@ -142,13 +142,14 @@ class Drive:
 
 
 def output_rates(lines, t0, t1, window_s=1.0):
-    """Estimates per second of wall time in consecutive windows of [t0, t1]."""
+    """Estimates per second of ROS time (the node's clock: the simulator's, which a loaded machine slows down to
+    0.6x of wall time) in consecutive windows of wall time [t0, t1]."""
     rates = []
     t = t0
     while t + window_s <= t1:
         inside = [ln for ln in lines if t <= ln["wall"] <= t + window_s]
-        if len(inside) >= 2:
-            rates.append((inside[-1]["odometry"] - inside[0]["odometry"]) / (inside[-1]["wall"] - inside[0]["wall"]))
+        if len(inside) >= 2 and inside[-1]["ros"] > inside[0]["ros"]:
+            rates.append((inside[-1]["odometry"] - inside[0]["odometry"]) / (inside[-1]["ros"] - inside[0]["ros"]))
         t += window_s
     return rates
 
@@ -253,12 +254,13 @@ class MultiHost(unittest.TestCase):
             during = d.history.latest()
             t_up = time.time()
             net.set_link("sensor", "localizer", True)
+            ros_up = d.history.latest()["ros"]
             resumed_at = {}
 
-            def resumed():
+            def resumed():  # in ROS time (the simulator's clock runs slower than wall time on a loaded machine)
                 for n in SENSOR_INPUTS:
                     if n not in resumed_at and d.history.used(n) > used_before[n] + 0:
-                        resumed_at[n] = time.time() - t_up
+                        resumed_at[n] = d.history.latest()["ros"] - ros_up
                 return len(resumed_at) == len(SENSOR_INPUTS)
             # "used" only counts after the link is back: the counters froze during the cut.
             used_at_up = {n: d.history.used(n) for n in SENSOR_INPUTS}
@@ -276,6 +278,7 @@ class MultiHost(unittest.TestCase):
                 stale_after_s={n: round(v, 2) for n, v in stale_at.items()},
                 stddev_m=(round(stddev_before, 3), round(during["last"][1], 3)),
                 resumed_after_s={n: round(v, 2) for n, v in resumed_at.items()},
+                ros_time_rate=round((d.history.latest()["ros"] - ros_up) / max(1e-3, time.time() - t_up), 2),
                 stddev_back_within_2x_after_s=round(back - t_up, 2) if back else None,
                 min_output_rate_hz=round(min(rates), 1) if rates else None,
                 max_error_after_m=round(max(e[1] for e in after), 3) if after else None,
