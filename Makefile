@@ -93,8 +93,8 @@ test-quick: build lint
 	$(SOURCE_WS) && catkin_test_results --verbose $(WS)/build/test_results
 
 # The multi-host tests that are not yet reliable enough for CI (docs/ROBUSTNESS.md, guarantees 21 and 22):
-# the link cut (3 of 5 live runs passed: the output stalls while the 10 s backlog is caught up, and one run was
-# briefly confidently wrong; docs/ROBUSTNESS.md guarantee 21) and delay/loss
+# the link cut (2 of 5 live runs passed at load 17-19: rate kept and never confidently wrong, but fusion back
+# after 2.0-3.0 s, waiting for the GPS connection's TCP retransmission; docs/ROBUSTNESS.md guarantee 21) and delay/loss
 # (1.14-1.26x of the nominal RMSE against the 1.2x bound, depending on the machine's load). As root.
 test-multihost: build
 	$(SOURCE_WS) && rostest dkff_localization multihost_link_cut.test && \
