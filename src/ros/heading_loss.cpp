@@ -125,8 +125,11 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   if (!heading_lost_since_s_ && t_s - previous_s < kMinSilenceForHeadingLoss_s) return false;
   // A backlog's message from before the hole is fused as usual and does not end the loss, although its short
   // prediction stays below the limit (live, ending it there let the messages after the hole in again: 118-300 m
-  // off with a 15 m stddev).
-  if (heading_lost_since_s_ && t_s < *heading_lost_since_s_) return false;
+  // off with a 15 m stddev). From before the hole: not after its start. Another connection's message inside
+  // the hole but before the one that revealed it waits as well (live, with the older part of the backlog
+  // dropped as late, odometry and IMU from the hole's last 0.04 s were fused at its 20 rad yaw stddev, and the
+  // estimate drove off 7-151 m with a 0.4 m stddev).
+  if (heading_lost_since_s_ && t_s < heading_track_from_s_) return false;
   // A hole after measurements still queued (a backlog): the filter fuses those first, so that the prediction
   // spans the hole only (judged from the filter time, a 0.7 s hole inside a live backlog read as 12.6 rad).
   if (!heading_lost_since_s_ && previous_s > dkff_->time() + 1e-6) dkff_->processUntil(previous_s);
@@ -140,6 +143,7 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   }
   if (!heading_lost_since_s_) {
     heading_lost_since_s_ = t_s;
+    heading_track_from_s_ = previous_s + 1e-6;  // after the last stamp before the silence: never across it
     std::ostringstream s;
     s << "heading lost: yaw stddev " << yaw_stddev_rad << " rad at t = " << t_s << " s, "
       << t_s - previous_s << " s after the measurement before it; inputs wait for a "
@@ -161,7 +165,10 @@ bool LocalizerCore::holdWhileHeadingLost(InputSlot& slot, Conversion& c, double 
   }
   if (slot.reinit) {
     std::string problem;
-    if (auto s = slot.reinit->trackSince(*heading_lost_since_s_, &problem)) {
+    // The fixes of the silence count (a link's backlog: dropped as late, but they still feed the track), and
+    // the track is the newest one: live, the first 0.5 s after a 10 s cut left only 0.6-1.1 s of the 2 s
+    // the fusion has to be back in, most of it waiting for the TCP retransmission.
+    if (auto s = slot.reinit->trackSince(heading_track_from_s_, &problem)) {
       std::ostringstream why;
       why << "the heading was lost (yaw stddev above " << max_yaw_stddev_rad << " rad since t = "
           << *heading_lost_since_s_ << " s)";
