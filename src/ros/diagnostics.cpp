@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "dkff_localization/ros/input_registry.h"
+
 namespace dkff_localization {
 
 void fillInputDiagnostics(const LocalizerCore& core, std::size_t input, double now_s,
@@ -37,7 +39,7 @@ void fillInputDiagnostics(const LocalizerCore& core, std::size_t input, double n
   stat.add("dropped as too large (robustness/max_array_size)", s.too_large);
   stat.add("waiting for association (estimate too uncertain)", s.waiting);
   stat.add("detections without a map candidate", s.no_map_candidate);
-  if (p.type == InputType::kGps) stat.add("re-initializations from this input", s.reinitializations);
+  if (inputType(p.type).traits.gps_track) stat.add("re-initializations from this input", s.reinitializations);
   stat.add("NIS average per dof", f.nis_average);
   stat.add("excluded", f.excluded ? "true" : "false");
   double offset_s = 0.0, offset_stddev_s = 0.0;

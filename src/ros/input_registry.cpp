@@ -1,5 +1,6 @@
 // The input-type registry (input_registry.h): per type its keys with unit, range and meaning, the defaults
-// that differ by type, and the rules between keys. A new type is one entry of inputTypes() below.
+// that differ by type, the rules between keys, its channel and its traits (yaw rate, calibrations, inputs
+// it adds). A new type is one entry of inputTypes() below.
 #include "dkff_localization/ros/input_registry.h"
 
 #include <cmath>
@@ -228,6 +229,124 @@ Keys cameraKeys(bool lines) {
 
 void noCheck(const ParamReader&, const LoadContext&, S&) {}
 
+// Traits (input_registry.h, InputTraits). Rows in the z layouts of the converters: OdometryTwist (speed, yaw
+// rate, lateral speed), Imu (yaw rate, pitch rate, accel; the rates first when an orientation is fused too),
+// GpsPosition (east, north[, up]).
+InputTraits notSensorFrame() {
+  InputTraits t;
+  t.sensor_frame = false;
+  return t;
+}
+
+InputTraits mapRelative() {
+  InputTraits t;
+  t.map_relative = true;
+  return t;
+}
+
+InputTraits twistTraits() {
+  InputTraits t;
+  t.yaw_rate_row = [](const S& p) { return p.use_yaw_rate ? (p.use_speed ? 1 : 0) : -1; };
+  return t;
+}
+
+/// The speed scale s applies to both velocities: v_meas = (1 + s) v (calibration.h).
+InputTraits odometryTraits() {
+  InputTraits t = twistTraits();
+  t.sensor_frame = false;  // the header is the odom frame; the sensor frame is child_frame_id
+  t.calibrations = [](const S& p) {
+    return p.estimate_scale ? std::vector<core::CalibrationConfig>{p.scale_estimation}
+                            : std::vector<core::CalibrationConfig>{};
+  };
+  t.wrap_calibration = [](const S& p, int first, int, core::Measurement& m) {
+    std::uint32_t rows = 0;
+    if (p.use_speed) rows |= 1u;
+    if (p.use_lateral_velocity) rows |= 1u << ((p.use_speed ? 1 : 0) + (p.use_yaw_rate ? 1 : 0));
+    if (rows != 0 && static_cast<int>(rows >> m.z.size()) == 0) {
+      core::wrapForCalibration(m, core::CalibrationKind::kSpeedScale, first, rows);
+    }
+  };
+  t.seed = [](const ParamReader& seeds, S& p) {  // the factor 1 + s, as ~save_time_offsets writes it
+    p.scale_estimation.prior = seeds.getInRange(p.name, 1.0 + p.scale_estimation.prior, 0.55, 1.45) - 1.0;
+  };
+  t.derived = [](const S& odom, const LocalizerParams& lp) -> std::optional<S> {
+    if (!odom.road_height_from_map) return std::nullopt;
+    // Its own local filter (a map, not a sensor: its NIS and faults are its own), clocked by the odometry's
+    // messages; the polylines are those of the initialization's road surface.
+    S h = inputDefaults(InputType::kMapRoadHeight);
+    h.name = odom.name + "_road_height";
+    h.filter.name = h.name;
+    h.topic = odom.topic;
+    h.queue_size = odom.queue_size;
+    h.time_offset_s = odom.time_offset_s;
+    h.road_height_stddev_m = odom.road_height_stddev_m;
+    h.road_height_spacing_m = odom.road_height_spacing_m;
+    h.max_range_m = lp.initialization.road_radius_m;
+    h.polyline_types = lp.initialization.road_polyline_types;
+    return h;
+  };
+  return t;
+}
+
+/// The yaw-rate bias b: r_meas = r + b, on the rates' measurement only (the orientation is one of its own).
+InputTraits imuTraits() {
+  InputTraits t;
+  t.heading_source = true;
+  t.yaw_rate_row = [](const S& p) { return p.use_yaw_rate ? 0 : -1; };
+  t.calibrations = [](const S& p) {
+    return p.estimate_gyro_bias ? std::vector<core::CalibrationConfig>{p.gyro_bias_estimation}
+                                : std::vector<core::CalibrationConfig>{};
+  };
+  t.wrap_calibration = [](const S& p, int first, int, core::Measurement& m) {
+    const bool rates = !m.candidates.empty() && std::string(m.candidates.front()->name()) == "imu";
+    if (p.use_yaw_rate && rates && m.z.size() >= 1) {
+      core::wrapForCalibration(m, core::CalibrationKind::kBias, first, 1u);
+    }
+  };
+  t.seed = [](const ParamReader& seeds, S& p) {
+    p.gyro_bias_estimation.prior = seeds.getInRange(p.name, p.gyro_bias_estimation.prior, -1.0, 1.0);
+  };
+  return t;
+}
+
+/// The receiver's position error: one Gauss-Markov bias state per fused axis (east, north[, up]).
+InputTraits gpsTraits() {
+  InputTraits t;
+  t.gps_track = true;
+  t.position_bias = true;
+  t.calibrations = [](const S& p) {
+    return std::vector<core::CalibrationConfig>(p.estimate_bias ? (p.use_altitude ? 3 : 2) : 0,
+                                                p.position_bias_estimation);
+  };
+  t.wrap_calibration = [](const S&, int first, int count, core::Measurement& m) {
+    for (int j = 0; j < count && j < m.z.size(); ++j) {
+      core::wrapForCalibration(m, core::CalibrationKind::kBias, first + j, 1u << j);
+    }
+  };
+  t.derived = [](const S& gps, const LocalizerParams& lp) -> std::optional<S> {
+    if (gps.velocity_topic.empty()) return std::nullopt;
+    // A local filter of its own (the velocity has its own rate, stamps and faults), with the fix's filter
+    // options and fixed time offset (the same receiver); an online offset is estimated for the fixes only.
+    S v = gps;
+    v.type = InputType::kGpsVelocity;
+    v.name = gps.name + "_velocity";
+    v.filter.name = v.name;
+    v.topic = gps.velocity_topic;
+    v.velocity_topic.clear();
+    v.estimate_time_offset = false;
+    v.use_vertical_velocity = lp.is3d();
+    return v;
+  };
+  return t;
+}
+
+InputTraits steeringTraits() {
+  InputTraits t = notSensorFrame();
+  t.steering = true;
+  return t;
+}
+
+
 std::vector<InputTypeInfo> makeTypes() {
   // The line model is strongly non-linear (paper eq 16-18): iterate its linearization unless told otherwise.
   auto iterate_lines = [](S& p) { p.filter.max_iterations = 3; };
@@ -241,45 +360,46 @@ std::vector<InputTypeInfo> makeTypes() {
       {InputType::kGps, "gps", "sensor_msgs/NavSatFix",
        "antenna position (lever arm `base_link -> header.frame_id` from TF); with `velocity_topic` also the "
        "receiver's velocity",
-       gpsKeys(), nothing, checkGps, inputChannel(&LocalizerCore::addGps)},
+       gpsKeys(), nothing, checkGps, inputChannel(&LocalizerCore::addGps), gpsTraits()},
       {InputType::kOdometry, "odometry", "nav_msgs/Odometry",
        "its twist (of `child_frame_id`, TF to base_link): forward speed, yaw rate, lateral speed; the pose is not used",
-       odometryKeys(), nothing, checkOdometry, inputChannel(&LocalizerCore::addOdometry)},
+       odometryKeys(), nothing, checkOdometry, inputChannel(&LocalizerCore::addOdometry), odometryTraits()},
       {InputType::kTwist, "twist", "geometry_msgs/TwistWithCovarianceStamped",
        "the same as `odometry`, for the twist of `header.frame_id` (wheel encoders, a radar's or a visual "
        "odometry's velocity)",
-       twistKeys(), nothing, checkTwist, inputChannel(&LocalizerCore::addConverted<Twist, &convertTwist>)},
+       twistKeys(), nothing, checkTwist, inputChannel(&LocalizerCore::addConverted<Twist, &convertTwist>),
+       twistTraits()},
       {InputType::kImu, "imu", "sensor_msgs/Imu",
        "yaw rate, pitch rate, longitudinal specific force; with `use_orientation_yaw` / `use_orientation_pitch` the "
        "absolute yaw / pitch",
-       imuKeys(), nothing, checkImu, inputChannel(&LocalizerCore::addImu)},
+       imuKeys(), nothing, checkImu, inputChannel(&LocalizerCore::addImu), imuTraits()},
       {InputType::kGnssHeading, "gnss_heading", "sensor_msgs/Imu",
        "a dual-antenna receiver's heading in the orientation field (the common driver output), yaw only",
        {kYawOffset, kOrientationVariance}, heading_only, noCheck,
-       inputChannel(&LocalizerCore::addConverted<sensor_msgs::Imu, &convertGnssHeading>)},
+       inputChannel(&LocalizerCore::addConverted<sensor_msgs::Imu, &convertGnssHeading>), {}},
       {InputType::kPose, "pose", "geometry_msgs/PoseWithCovarianceStamped",
        "the pose of base_link (another localizer, a scan matcher, motion capture), absolute or `differential`",
-       poseKeys(), pose_variance, checkPose, inputChannel(&LocalizerCore::addPose)},
+       poseKeys(), pose_variance, checkPose, inputChannel(&LocalizerCore::addPose), notSensorFrame()},
       {InputType::kSteering, "steering", "dkff_localization/SteeringAngle", "front wheel angle", {}, nothing,
-       noCheck, inputChannel(&LocalizerCore::addSteering)},
+       noCheck, inputChannel(&LocalizerCore::addSteering), steeringTraits()},
       {InputType::kRoadHeight, "road_height", "dkff_localization/RoadHeight",
        "road height change at a distance ahead (paper eq 10); needs the 3d model", {}, nothing, needs_3d,
-       inputChannel(&LocalizerCore::addRoadHeight)},
+       inputChannel(&LocalizerCore::addRoadHeight), notSensorFrame()},
       {InputType::kPoints3d, "points3d", "dkff_localization/PointDetectionArray",
        "map landmarks as 3D points (lidar, radar, stereo)", {kMaxRange, kMaxCandidates}, nothing, noCheck,
-       inputChannel(&LocalizerCore::addPointDetections)},
+       inputChannel(&LocalizerCore::addPointDetections), mapRelative()},
       {InputType::kCameraPoints, "camera_points", "dkff_localization/ImagePointArray (+ sensor_msgs/CameraInfo)",
        "map landmarks as rectified pixels", cameraKeys(false), nothing, noCheck,
-       inputChannel(&LocalizerCore::addCameraPoints)},
+       inputChannel(&LocalizerCore::addCameraPoints), mapRelative()},
       {InputType::kCameraLines, "camera_lines", "dkff_localization/ImageLineArray (+ sensor_msgs/CameraInfo)",
        "map polylines as image lines in Hesse form", cameraKeys(true), iterate_lines, noCheck,
-       inputChannel(&LocalizerCore::addCameraLines)},
+       inputChannel(&LocalizerCore::addCameraLines), mapRelative()},
       {InputType::kGpsVelocity, "gps_velocity", "geometry_msgs/TwistWithCovarianceStamped",
        "a gps input's `velocity_topic`", {}, nothing, noCheck,
-       inputChannel(&LocalizerCore::addConverted<Twist, &convertGpsVelocity>), false},
+       inputChannel(&LocalizerCore::addConverted<Twist, &convertGpsVelocity>), {}, false},
       {InputType::kMapRoadHeight, "map_road_height", "nav_msgs/Odometry",
        "an odometry input's `road_height_from_map`: the map's road height under the estimate at its stamps", {},
-       nothing, noCheck, inputChannel(&LocalizerCore::addMapRoadHeight), false},
+       nothing, noCheck, inputChannel(&LocalizerCore::addMapRoadHeight), notSensorFrame(), false},
   };
 }
 

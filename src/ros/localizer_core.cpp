@@ -9,6 +9,7 @@
 #include "dkff_localization/core/filter2d.h"
 #include "dkff_localization/core/filter3d.h"
 #include "dkff_localization/ros/camera_rectification.h"
+#include "dkff_localization/ros/input_registry.h"
 #include "dkff_localization/ros/message_checks.h"
 #include "dkff_localization/ros/road_surface.h"
 #include "dkff_localization/ros/state_output.h"
@@ -53,7 +54,8 @@ LocalizerCore::LocalizerCore(const LocalizerParams& params, std::shared_ptr<cons
     slot.params = in;
     // Duplicates are looked for over twice the out-of-order window (older copies are dropped as late).
     slot.duplicates = DuplicateFilter(std::max(2.0 * params_.dkff.out_of_order_window_s, 1.0));
-    if (in.type == InputType::kGps) {
+    slot.info = &inputType(in.type);
+    if (slot.info->traits.gps_track) {
       slot.reinit.emplace(params_.initialization, initializer_.stateIndex(), params_.robustness.reinitialize_after_s);
     }
     // centralized: one local filter for every input, i.e. a centralized EKF (docs/EVALUATION.md).
@@ -176,14 +178,14 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     return;
   }
   if (!initialized() && params_.initialization.mode == "pose") maybeInitializeAtPose(t_s);
-  if (auto w = yawRateOf(slot.params, c.measurements.front()); w && initialized()) {
+  if (auto w = yawRateOf(slot, c.measurements.front()); w && initialized()) {
     for (auto& other : inputs_) {
       if (other.reinit) other.reinit->addYawRate(t_s, *w);
     }
   }
   if (!initialized()) {
     // The GPS track's heading is that of its middle: the measured yaw rate carries it to the track's end.
-    if (auto w = yawRateOf(slot.params, c.measurements.front())) initializer_.addYawRate(t_s, *w);
+    if (auto w = yawRateOf(slot, c.measurements.front())) initializer_.addYawRate(t_s, *w);
     return;
   }
   holdUnassociable(slot, c, t_s, now_s);
@@ -200,13 +202,11 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
   }
 }
 
-std::optional<double> LocalizerCore::yawRateOf(const InputParams& p, const core::Measurement& m) {
-  // z layouts of OdometryTwist (speed, yaw rate, lateral) and Imu (yaw rate, pitch rate, accel; the rates
-  // come first when an orientation is fused too).
-  if (!p.use_yaw_rate || m.z.size() == 0) return std::nullopt;
-  if (p.type == InputType::kOdometry || p.type == InputType::kTwist) return m.z(p.use_speed ? 1 : 0);
-  if (p.type == InputType::kImu) return m.z(0);
-  return std::nullopt;
+std::optional<double> LocalizerCore::yawRateOf(const InputSlot& slot, const core::Measurement& m) {
+  const auto& row_of = slot.info->traits.yaw_rate_row;
+  const int row = row_of ? row_of(slot.params) : -1;
+  if (row < 0 || row >= m.z.size()) return std::nullopt;
+  return m.z(row);
 }
 
 void LocalizerCore::addGps(std::size_t input, const sensor_msgs::NavSatFix& msg, double now_s) {

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "dkff_localization/ros/association_guard.h"
+#include "dkff_localization/ros/input_registry.h"
 #include "dkff_localization/ros/localizer_core.h"
 #include "dkff_localization/ros/message_checks.h"
 #include "dkff_localization/ros/road_surface.h"
@@ -90,8 +91,7 @@ bool LocalizerCore::setPose(const geometry_msgs::PoseWithCovarianceStamped& msg,
 double LocalizerCore::filterTime() const { return initialized() ? dkff_->time() : -1.0; }
 
 void LocalizerCore::holdUnassociable(InputSlot& slot, Conversion& c, double t_s, double now_s) {
-  const InputType type = slot.params.type;
-  if (type != InputType::kPoints3d && type != InputType::kCameraPoints && type != InputType::kCameraLines) return;
+  if (!slot.info->traits.map_relative) return;
   const AssociationLimits limits{params_.robustness.association_sigmas, slot.params.max_range_m};
   if (limits.sigmas <= 0.0 || c.measurements.empty()) return;
   // The uncertainty at the measurement's time: after an outage the filter time is that of the last
@@ -125,11 +125,8 @@ void LocalizerCore::checkReinitialization(double now_s) {
   for (auto& slot : inputs_) {
     const std::uint64_t used = dkff_->stats(slot.filter_id).used;
     if (used != slot.used_seen) slot.used_seen = used, slot.used_changed_s = now_s;
-    const InputType t = slot.params.type;
-    const bool map_relative =
-        t == InputType::kPoints3d || t == InputType::kCameraPoints || t == InputType::kCameraLines;
-    map_supported = map_supported ||
-                    (map_relative && now_s - slot.used_changed_s < params_.robustness.reinitialize_after_s);
+    map_supported = map_supported || (slot.info->traits.map_relative &&
+                                      now_s - slot.used_changed_s < params_.robustness.reinitialize_after_s);
   }
   // A lost heading re-initializes from the track since the loss (heading_loss.cpp), never across the gap.
   if (map_supported || heading_lost_since_s_) return;

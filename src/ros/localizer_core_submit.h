@@ -6,6 +6,7 @@
 #include <string>
 
 #include "dkff_localization/ros/input_guard.h"
+#include "dkff_localization/ros/input_registry.h"
 #include "dkff_localization/ros/localizer_core.h"
 
 namespace dkff_localization {
@@ -13,14 +14,9 @@ namespace dkff_localization {
 template <class Msg>
 bool LocalizerCore::admit(InputSlot& slot, const Msg& msg, double now_s) {
   const std::size_t n = arraySize(msg);
-  // Odometry's header frame is its pose's (odom): its sensor frame is child_frame_id (map_road_height reads
-  // the odometry's messages). Steering and road height have no lever arm.
-  const InputType type = slot.params.type;
-  // A pose input's frame is the map's or one TF connects to it, not a lever arm.
-  const bool sensor_frame = type != InputType::kOdometry && type != InputType::kSteering &&
-                            type != InputType::kRoadHeight && type != InputType::kPose &&
-                            type != InputType::kMapRoadHeight;
-  std::string problem = sensor_frame ? sensorFrameProblem(msg.header.frame_id, params_) : std::string();
+  // Only a sensor frame is a lever arm (traits.sensor_frame: not odometry's odom frame, nor a pose's world).
+  std::string problem =
+      slot.info->traits.sensor_frame ? sensorFrameProblem(msg.header.frame_id, params_) : std::string();
   if (n > static_cast<std::size_t>(params_.robustness.max_array_size)) {
     // Dropped whole, before any copy or conversion: a huge array would block the callback and the memory.
     ++slot.stats.too_large;

@@ -38,56 +38,25 @@ void loadGpsOrigin(const ParamReader& r, GeodeticOrigin& o) {
   if (!check.configure(o, &error)) r.fail("latitude", error);
 }
 
-/// The gps_velocity inputs of the gps inputs with a velocity_topic, appended to `inputs`.
-void addGpsVelocityInputs(const ParamReader& root, std::vector<InputParams>& inputs, bool model_3d) {
+/// The inputs that configured ones add (their type's traits.derived: a gps input's velocity_topic, an
+/// odometry input's road_height_from_map), appended in the order of the registry's types.
+void addDerivedInputs(const ParamReader& root, LocalizerParams& p) {
   std::set<std::string> names;
-  for (const auto& in : inputs) names.insert(in.name);
-  const std::size_t configured = inputs.size();
-  for (std::size_t i = 0; i < configured; ++i) {
-    if (inputs[i].type != InputType::kGps || inputs[i].velocity_topic.empty()) continue;
-    // A local filter of its own (the velocity has its own rate, stamps and faults), with the fix's filter
-    // options and fixed time offset (the same receiver); an online offset is estimated for the fixes only.
-    InputParams v = inputs[i];
-    v.type = InputType::kGpsVelocity;
-    v.name = inputs[i].name + "_velocity";
-    v.filter.name = v.name;
-    v.topic = inputs[i].velocity_topic;
-    v.velocity_topic.clear();
-    v.estimate_time_offset = false;
-    v.use_vertical_velocity = model_3d;
-    if (!names.insert(v.name).second) {
-      root.fail("inputs", "the velocity of gps input '" + inputs[i].name + "' is named '" + v.name +
-                              "', which is already an input's name");
+  for (const auto& in : p.inputs) names.insert(in.name);
+  const std::size_t configured = p.inputs.size();
+  for (const auto& info : inputTypes()) {
+    if (!info.traits.derived) continue;
+    for (std::size_t i = 0; i < configured; ++i) {
+      if (p.inputs[i].type != info.type) continue;
+      std::optional<InputParams> added = info.traits.derived(p.inputs[i], p);
+      if (!added) continue;
+      if (!names.insert(added->name).second) {
+        root.fail("inputs", "the " + inputType(added->type).name + " input of " + info.name + " input '" +
+                                p.inputs[i].name + "' is named '" + added->name +
+                                "', which is already an input's name");
+      }
+      p.inputs.push_back(std::move(*added));
     }
-    inputs.push_back(v);
-  }
-}
-
-/// The map_road_height inputs of the odometry inputs with road_height_from_map, appended to `inputs`.
-void addMapRoadHeightInputs(const ParamReader& root, const InitializationParams& init,
-                            std::vector<InputParams>& inputs) {
-  std::set<std::string> names;
-  for (const auto& in : inputs) names.insert(in.name);
-  const std::size_t configured = inputs.size();
-  for (std::size_t i = 0; i < configured; ++i) {
-    if (inputs[i].type != InputType::kOdometry || !inputs[i].road_height_from_map) continue;
-    // Its own local filter (a map, not a sensor: its NIS and faults are its own), clocked by the odometry's
-    // messages; the polylines are those of the initialization's road surface.
-    InputParams h = inputDefaults(InputType::kMapRoadHeight);
-    h.name = inputs[i].name + "_road_height";
-    h.filter.name = h.name;
-    h.topic = inputs[i].topic;
-    h.queue_size = inputs[i].queue_size;
-    h.time_offset_s = inputs[i].time_offset_s;
-    h.road_height_stddev_m = inputs[i].road_height_stddev_m;
-    h.road_height_spacing_m = inputs[i].road_height_spacing_m;
-    h.max_range_m = init.road_radius_m;
-    h.polyline_types = init.road_polyline_types;
-    if (!names.insert(h.name).second) {
-      root.fail("inputs", "the road height of odometry input '" + inputs[i].name + "' is named '" + h.name +
-                              "', which is already an input's name");
-    }
-    inputs.push_back(h);
   }
 }
 
@@ -112,7 +81,7 @@ bool LocalizerParams::carProfile() const {
   if (vehicle_profile == "car") return true;
   if (vehicle_profile == "skid") return false;
   for (const auto& in : inputs) {
-    if (in.type == InputType::kSteering) return true;
+    if (inputType(in.type).traits.steering) return true;
   }
   return false;
 }
@@ -166,8 +135,7 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
     collect(entry);
   }
   if (p.inputs.empty()) r.fail("inputs", "must list at least one input");
-  addGpsVelocityInputs(r, p.inputs, p.is3d());
-  addMapRoadHeightInputs(r, p.initialization, p.inputs);
+  addDerivedInputs(r, p);
   // A saved seeds file (issue 8, time_offset_params.cpp) replaces the inputs' time_offset.
   const ParamReader seeds = r.child("time_offset_seeds");
   applyTimeOffsetSeeds(seeds, p.inputs);
@@ -179,12 +147,14 @@ LocalizerParams loadLocalizerParams(const XmlRpc::XmlRpcValue& tree, std::vector
   const std::string& imu_name = p.initialization.heading_from_imu;
   if (!imu_name.empty()) {
     bool found = false;
-    for (const auto& in : p.inputs) found = found || (in.name == imu_name && in.type == InputType::kImu);
+    for (const auto& in : p.inputs) {
+      found = found || (in.name == imu_name && inputType(in.type).traits.heading_source);
+    }
     if (!found) init.fail("heading_from_imu", "'" + imu_name + "' is not the name of an imu input");
   }
   if (p.initialization.mode == "gps") {
     bool gps = false;
-    for (const auto& in : p.inputs) gps = gps || in.type == InputType::kGps;
+    for (const auto& in : p.inputs) gps = gps || inputType(in.type).traits.gps_track;
     if (!gps) init.fail("mode", "'gps' needs a gps input; use 'pose' for GPS-free operation");
   }
   p.motion.profile = p.carProfile() ? core::VehicleProfile::kCar : core::VehicleProfile::kSkid;

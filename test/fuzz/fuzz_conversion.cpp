@@ -1,14 +1,18 @@
 // The ROS layer's half of the fuzz target: parameter trees with wrong-typed values through
 // loadLocalizerParams, then LocalizerCore (the localizer without ROS I/O) fed random messages of every input
-// type, CameraInfo, maps, poses, resets and clock jumps. Properties: parameter errors are ParameterError
-// naming a key; nothing else throws; once initialized the estimate is finite (the node never publishes NaN).
+// type of the registry (input_registry.h), CameraInfo, maps, poses, resets and clock jumps. Properties:
+// parameter errors are ParameterError naming a key; nothing else throws; once initialized the estimate is
+// finite (the node never publishes NaN).
 #include <tf2/exceptions.h>
 
 #include <cmath>
+#include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "dkff_localization/ros/input_channel.h"
+#include "dkff_localization/ros/input_registry.h"
 #include "dkff_localization/ros/localizer_core.h"
 #include "dkff_localization/ros/param_reader.h"
 #include "fuzz_input.h"
@@ -70,14 +74,38 @@ void mutate(FuzzInput& in, XmlRpc::XmlRpcValue& v, int depth) {
   }
 }
 
-XmlRpc::XmlRpcValue input(const std::string& name, const std::string& type) {
-  XmlRpc::XmlRpcValue v;
-  v["name"] = name;
-  v["type"] = type;
-  v["topic"] = name;
-  if (type == "camera_points" || type == "camera_lines") v["camera_info_topic"] = "camera/camera_info";
-  if (type == "gps") v["velocity_topic"] = "gps/velocity";
-  return v;
+/// An input of every configurable type of the registry that the model takes (road_height: 3d only), its
+/// required keys given (string keys: camera_info_topic), the rest at the defaults.
+XmlRpc::XmlRpcValue validInputs(bool is3d) {
+  XmlRpc::XmlRpcValue inputs;
+  inputs.setSize(0);
+  for (const auto& info : dl::inputTypes()) {
+    if (!info.configurable) continue;
+    XmlRpc::XmlRpcValue v;
+    v["name"] = info.name;
+    v["type"] = info.name;
+    v["topic"] = info.name;
+    for (const auto& key : info.keys) {
+      const dl::ParamSpec& spec = key.spec;
+      if (spec.required && spec.type == dl::ParamType::kString) v[spec.key] = info.name + "/" + spec.key;
+    }
+    if (info.name == "gps") v["velocity_topic"] = "gps/velocity";  // adds the gps_velocity input
+    try {
+      dl::loadInputParams(dl::ParamReader(v, "~inputs"), is3d);
+    } catch (const dl::ParameterError&) {
+      continue;  // a type this model cannot take
+    }
+    inputs[inputs.size()] = v;
+  }
+  return inputs;
+}
+
+/// The entry of input `name` in the tree's inputs.
+XmlRpc::XmlRpcValue& entry(XmlRpc::XmlRpcValue& t, const std::string& name) {
+  for (int i = 0; i < t["inputs"].size(); ++i) {
+    if (static_cast<std::string>(t["inputs"][i]["name"]) == name) return t["inputs"][i];
+  }
+  throw std::logic_error("the fuzzer's tree has no input " + name);
 }
 
 XmlRpc::XmlRpcValue validTree(FuzzInput& in, bool is3d) {
@@ -94,17 +122,10 @@ XmlRpc::XmlRpcValue validTree(FuzzInput& in, bool is3d) {
   }
   t["out_of_order_window"] = in.real(0.2, 1.0);
   t["transform_timeout"] = 0.1;
-  std::vector<std::string> types = {"gps",      "odometry",      "imu",         "steering",
-                                    "points3d", "camera_points", "camera_lines", "pose",
-                                    "twist",    "gnss_heading"};
-  if (is3d) types.push_back("road_height");
-  t["inputs"].setSize(static_cast<int>(types.size()));
-  for (std::size_t i = 0; i < types.size(); ++i) t["inputs"][static_cast<int>(i)] = input(types[i], types[i]);
-  if (!is3d) t["inputs"][0]["use_altitude"] = false;
-  if (!is3d) t["inputs"][2]["use_pitch_rate"] = false;
-  t["inputs"][2]["use_orientation_yaw"] = in.flag();
-  t["inputs"][2]["use_orientation_pitch"] = is3d && in.flag();
-  t["inputs"][7]["differential"] = in.flag();
+  t["inputs"] = validInputs(is3d);
+  entry(t, "imu")["use_orientation_yaw"] = in.flag();
+  entry(t, "imu")["use_orientation_pitch"] = is3d && in.flag();
+  entry(t, "pose")["differential"] = in.flag();
   return t;
 }
 
@@ -166,131 +187,146 @@ void fillCovariance(FuzzInput& in, boost::array<double, N>& c, int n, double var
 
 double coord(FuzzInput& in, double lo, double hi) { return in.value(lo, hi); }
 
-void addMessage(FuzzInput& in, dl::LocalizerCore& lc, double now_s) {
-  const std::size_t i = in.byte() % lc.numInputs();
-  const dl::InputType type = lc.params().inputs[i].type;
-  switch (type) {
-    case dl::InputType::kGps: {
-      sensor_msgs::NavSatFix m;
-      setHeader(in, m.header, now_s, "gps");
-      m.status.status = static_cast<std::int8_t>(in.range(-2, 2));
-      m.latitude = 49.0 + coord(in, -1e-3, 1e-3);
-      m.longitude = 8.4 + coord(in, -1e-3, 1e-3);
-      m.altitude = coord(in, -10, 100);
-      m.position_covariance_type = static_cast<std::uint8_t>(in.range(0, 4));
-      fillCovariance(in, m.position_covariance, 3, 10.0);
-      lc.addGps(i, m, now_s);
-      break;
-    }
-    case dl::InputType::kOdometry:
-    case dl::InputType::kMapRoadHeight: {  // the map's road height is fed by its odometry input's messages
-      nav_msgs::Odometry m;
-      setHeader(in, m.header, now_s, "odom");
-      m.child_frame_id = in.flag() ? "base_link" : randomFrame(in);
-      m.twist.twist.linear.x = coord(in, -30, 30);
-      m.twist.twist.linear.y = coord(in, -1, 1);
-      m.twist.twist.angular.z = coord(in, -1, 1);
-      fillCovariance(in, m.twist.covariance, 6, 0.1);
-      if (type == dl::InputType::kOdometry) lc.addOdometry(i, m, now_s);
-      if (type == dl::InputType::kMapRoadHeight) lc.addMapRoadHeight(i, m, now_s);
-      break;
-    }
-    case dl::InputType::kImu: {
-      sensor_msgs::Imu m;
-      setHeader(in, m.header, now_s, "imu");
-      m.orientation.w = coord(in, -1, 1), m.orientation.z = coord(in, -1, 1);
-      m.angular_velocity.y = coord(in, -0.2, 0.2), m.angular_velocity.z = coord(in, -1, 1);
-      m.linear_acceleration.x = coord(in, -3, 3), m.linear_acceleration.z = coord(in, 9, 10.5);
-      fillCovariance(in, m.orientation_covariance, 3, 0.01);
-      fillCovariance(in, m.angular_velocity_covariance, 3, 0.01);
-      fillCovariance(in, m.linear_acceleration_covariance, 3, 0.1);
-      lc.addImu(i, m, now_s);
-      break;
-    }
-    case dl::InputType::kSteering: {
-      dl::SteeringAngle m;
-      setHeader(in, m.header, now_s, "base_link");
-      m.angle = coord(in, -0.6, 0.6);
-      m.variance = coord(in, -1e-3, 1e-2);
-      lc.addSteering(i, m, now_s);
-      break;
-    }
-    case dl::InputType::kRoadHeight: {
-      dl::RoadHeight m;
-      setHeader(in, m.header, now_s, "base_link");
-      m.distance = coord(in, -10, 100);
-      m.height = coord(in, -5, 5);
-      m.variance = coord(in, -1e-2, 1.0);
-      lc.addRoadHeight(i, m, now_s);
-      break;
-    }
-    case dl::InputType::kPoints3d: {
-      dl::PointDetectionArray m;
-      setHeader(in, m.header, now_s, "lidar");
-      m.detections.resize(in.range(0, 6));
-      for (auto& d : m.detections) {
-        d.map_id = in.flag() ? 0 : in.range(0, 12);
-        d.position.x = coord(in, -60, 60), d.position.y = coord(in, -30, 30), d.position.z = coord(in, -2, 5);
-        fillCovariance(in, d.covariance, 3, 1.0);
-      }
-      lc.addPointDetections(i, m, now_s);
-      break;
-    }
-    case dl::InputType::kCameraPoints: {
-      dl::ImagePointArray m;
-      setHeader(in, m.header, now_s, "camera_optical");
-      m.points.resize(in.range(0, 6));
-      for (auto& p : m.points) {
-        p.map_id = in.flag() ? 0 : in.range(0, 12);
-        p.u = coord(in, -100, 1400), p.v = coord(in, -100, 800);
-        fillCovariance(in, p.covariance, 2, 25.0);
-      }
-      lc.addCameraPoints(i, m, now_s);
-      break;
-    }
-    case dl::InputType::kCameraLines: {
-      dl::ImageLineArray m;
-      setHeader(in, m.header, now_s, "camera_optical");
-      m.lines.resize(in.range(0, 6));
-      for (auto& l : m.lines) {
-        l.map_id = in.flag() ? 0 : in.range(0, 12);
-        l.rho = coord(in, -50, 800), l.gamma = coord(in, -4, 4);
-        fillCovariance(in, l.covariance, 2, 4.0);
-        if (in.flag()) {
-          for (auto& e : l.endpoints) e = coord(in, -100, 1400);
-        }
-      }
-      lc.addCameraLines(i, m, now_s);
-      break;
-    }
-    case dl::InputType::kPose: {
-      geometry_msgs::PoseWithCovarianceStamped m;
-      setHeader(in, m.header, now_s, "map");
-      m.pose.pose.position.x = coord(in, -50, 50), m.pose.pose.position.y = coord(in, -50, 50);
-      m.pose.pose.orientation.w = coord(in, -1, 1), m.pose.pose.orientation.z = coord(in, -1, 1);
-      fillCovariance(in, m.pose.covariance, 6, 1.0);
-      lc.addPose(i, m, now_s);
-      break;
-    }
-    case dl::InputType::kTwist:
-    case dl::InputType::kGpsVelocity: {
-      geometry_msgs::TwistWithCovarianceStamped m;
-      setHeader(in, m.header, now_s, type == dl::InputType::kTwist ? "base_link" : "gps");
-      m.twist.twist.linear.x = coord(in, -30, 30), m.twist.twist.linear.y = coord(in, -30, 30);
-      m.twist.twist.linear.z = coord(in, -1, 1), m.twist.twist.angular.z = coord(in, -1, 1);
-      fillCovariance(in, m.twist.covariance, 6, 0.1);
-      dl::deliverMessage(lc, i, m, now_s);
-      break;
-    }
-    case dl::InputType::kGnssHeading: {
-      sensor_msgs::Imu m;
-      setHeader(in, m.header, now_s, "gps");
-      m.orientation.w = coord(in, -1, 1), m.orientation.z = coord(in, -1, 1);
-      fillCovariance(in, m.orientation_covariance, 3, 0.01);
-      dl::deliverMessage(lc, i, m, now_s);
-      break;
+// Random messages per message class (not per input type: a type on a class below needs nothing here), handed
+// to the input through its registry channel (deliverMessage). `frame`: a frame TF knows for that class.
+template <class M>
+void deliver(dl::LocalizerCore& lc, std::size_t i, const M& m, double now_s) {
+  FUZZ_CHECK(dl::deliverMessage(lc, i, m, now_s), "the generator's message class is the input type's");
+}
+
+void navSatFix(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  sensor_msgs::NavSatFix m;
+  setHeader(in, m.header, now_s, "gps");
+  m.status.status = static_cast<std::int8_t>(in.range(-2, 2));
+  m.latitude = 49.0 + coord(in, -1e-3, 1e-3);
+  m.longitude = 8.4 + coord(in, -1e-3, 1e-3);
+  m.altitude = coord(in, -10, 100);
+  m.position_covariance_type = static_cast<std::uint8_t>(in.range(0, 4));
+  fillCovariance(in, m.position_covariance, 3, 10.0);
+  deliver(lc, i, m, now_s);
+}
+
+void odometry(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  nav_msgs::Odometry m;
+  setHeader(in, m.header, now_s, "odom");
+  m.child_frame_id = in.flag() ? "base_link" : randomFrame(in);
+  m.twist.twist.linear.x = coord(in, -30, 30);
+  m.twist.twist.linear.y = coord(in, -1, 1);
+  m.twist.twist.angular.z = coord(in, -1, 1);
+  fillCovariance(in, m.twist.covariance, 6, 0.1);
+  deliver(lc, i, m, now_s);
+}
+
+void imu(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  sensor_msgs::Imu m;
+  setHeader(in, m.header, now_s, in.flag() ? "imu" : "gps");
+  m.orientation.w = coord(in, -1, 1), m.orientation.z = coord(in, -1, 1);
+  m.angular_velocity.y = coord(in, -0.2, 0.2), m.angular_velocity.z = coord(in, -1, 1);
+  m.linear_acceleration.x = coord(in, -3, 3), m.linear_acceleration.z = coord(in, 9, 10.5);
+  fillCovariance(in, m.orientation_covariance, 3, 0.01);
+  fillCovariance(in, m.angular_velocity_covariance, 3, 0.01);
+  fillCovariance(in, m.linear_acceleration_covariance, 3, 0.1);
+  deliver(lc, i, m, now_s);
+}
+
+void steering(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  dl::SteeringAngle m;
+  setHeader(in, m.header, now_s, "base_link");
+  m.angle = coord(in, -0.6, 0.6);
+  m.variance = coord(in, -1e-3, 1e-2);
+  deliver(lc, i, m, now_s);
+}
+
+void roadHeight(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  dl::RoadHeight m;
+  setHeader(in, m.header, now_s, "base_link");
+  m.distance = coord(in, -10, 100);
+  m.height = coord(in, -5, 5);
+  m.variance = coord(in, -1e-2, 1.0);
+  deliver(lc, i, m, now_s);
+}
+
+void pointDetections(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  dl::PointDetectionArray m;
+  setHeader(in, m.header, now_s, "lidar");
+  m.detections.resize(in.range(0, 6));
+  for (auto& d : m.detections) {
+    d.map_id = in.flag() ? 0 : in.range(0, 12);
+    d.position.x = coord(in, -60, 60), d.position.y = coord(in, -30, 30), d.position.z = coord(in, -2, 5);
+    fillCovariance(in, d.covariance, 3, 1.0);
+  }
+  deliver(lc, i, m, now_s);
+}
+
+void imagePoints(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  dl::ImagePointArray m;
+  setHeader(in, m.header, now_s, "camera_optical");
+  m.points.resize(in.range(0, 6));
+  for (auto& p : m.points) {
+    p.map_id = in.flag() ? 0 : in.range(0, 12);
+    p.u = coord(in, -100, 1400), p.v = coord(in, -100, 800);
+    fillCovariance(in, p.covariance, 2, 25.0);
+  }
+  deliver(lc, i, m, now_s);
+}
+
+void imageLines(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  dl::ImageLineArray m;
+  setHeader(in, m.header, now_s, "camera_optical");
+  m.lines.resize(in.range(0, 6));
+  for (auto& l : m.lines) {
+    l.map_id = in.flag() ? 0 : in.range(0, 12);
+    l.rho = coord(in, -50, 800), l.gamma = coord(in, -4, 4);
+    fillCovariance(in, l.covariance, 2, 4.0);
+    if (in.flag()) {
+      for (auto& e : l.endpoints) e = coord(in, -100, 1400);
     }
   }
+  deliver(lc, i, m, now_s);
+}
+
+void pose(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  geometry_msgs::PoseWithCovarianceStamped m;
+  setHeader(in, m.header, now_s, "map");
+  m.pose.pose.position.x = coord(in, -50, 50), m.pose.pose.position.y = coord(in, -50, 50);
+  m.pose.pose.orientation.w = coord(in, -1, 1), m.pose.pose.orientation.z = coord(in, -1, 1);
+  fillCovariance(in, m.pose.covariance, 6, 1.0);
+  deliver(lc, i, m, now_s);
+}
+
+void twist(FuzzInput& in, dl::LocalizerCore& lc, std::size_t i, double now_s) {
+  geometry_msgs::TwistWithCovarianceStamped m;
+  setHeader(in, m.header, now_s, in.flag() ? "base_link" : "gps");
+  m.twist.twist.linear.x = coord(in, -30, 30), m.twist.twist.linear.y = coord(in, -30, 30);
+  m.twist.twist.linear.z = coord(in, -1, 1), m.twist.twist.angular.z = coord(in, -1, 1);
+  fillCovariance(in, m.twist.covariance, 6, 0.1);
+  deliver(lc, i, m, now_s);
+}
+
+using Generator = void (*)(FuzzInput&, dl::LocalizerCore&, std::size_t, double);
+
+/// The generator of a ROS data type; a type on a class without one fails the fuzzer at its first run.
+Generator generatorOf(const std::string& data_type) {
+  static const std::map<std::string, Generator> generators = {
+      {ros::message_traits::datatype<sensor_msgs::NavSatFix>(), &navSatFix},
+      {ros::message_traits::datatype<nav_msgs::Odometry>(), &odometry},
+      {ros::message_traits::datatype<sensor_msgs::Imu>(), &imu},
+      {ros::message_traits::datatype<dl::SteeringAngle>(), &steering},
+      {ros::message_traits::datatype<dl::RoadHeight>(), &roadHeight},
+      {ros::message_traits::datatype<dl::PointDetectionArray>(), &pointDetections},
+      {ros::message_traits::datatype<dl::ImagePointArray>(), &imagePoints},
+      {ros::message_traits::datatype<dl::ImageLineArray>(), &imageLines},
+      {ros::message_traits::datatype<geometry_msgs::PoseWithCovarianceStamped>(), &pose},
+      {ros::message_traits::datatype<geometry_msgs::TwistWithCovarianceStamped>(), &twist},
+  };
+  const auto it = generators.find(data_type);
+  FUZZ_CHECK(it != generators.end(), "every input type's message class has a generator here");
+  return it->second;
+}
+
+void addMessage(FuzzInput& in, dl::LocalizerCore& lc, double now_s) {
+  const std::size_t i = in.byte() % lc.numInputs();
+  generatorOf(dl::inputType(lc.params().inputs[i].type).channel->dataType())(in, lc, i, now_s);
 }
 
 dl::HdMap randomMap(FuzzInput& in) {

@@ -50,7 +50,10 @@ struct InputStats {
   std::string last_problem;
 };
 
-/// How many calibration states an input estimates (speed scale, gyro bias: 1; GPS bias: 2 or 3).
+struct InputTypeInfo;  // input_registry.h
+
+/// How many calibration states an input estimates (its type's traits.calibrations: speed scale, gyro bias: 1;
+/// GPS bias: 2 or 3).
 int numCalibrationStates(const InputParams& in);
 /// The vehicle motion model of the parameters (Filter3D or Filter2D with their profile).
 std::shared_ptr<const core::MotionModel> makeVehicleModel(const LocalizerParams& p);
@@ -141,6 +144,7 @@ class LocalizerCore {
   };
   struct InputSlot {
     InputParams params;
+    const InputTypeInfo* info = nullptr;  ///< its type's registry entry (input_registry.h)
     int filter_id = -1;
     std::optional<core::PinholeIntrinsics> intrinsics;
     std::shared_ptr<const image_geometry::PinholeCameraModel> raw_camera;  ///< rectified: false
@@ -185,8 +189,8 @@ class LocalizerCore {
   /// The vehicle model augmented with the inputs' online time offsets and calibrations; null when none.
   static std::shared_ptr<const core::AugmentedMotionModel> makeAugmentedModel(const LocalizerParams& p);
   void maybeInitializeAtPose(double stamp_s);
-  /// The yaw rate [rad/s] a measurement of an odometry or IMU input carries, if it uses one.
-  static std::optional<double> yawRateOf(const InputParams& p, const core::Measurement& m);
+  /// The yaw rate [rad/s] a measurement of the slot's input carries, if its type fuses one (yaw_rate_row).
+  static std::optional<double> yawRateOf(const InputSlot& slot, const core::Measurement& m);
   void initialize(const InitialState& s, const std::string& how);
   /// GPS initialization, 3d: height and climb angle from the map's road surface (road_surface.h), if any.
   void applyRoadSurface(InitialState& s) const;
