@@ -276,13 +276,9 @@ InputTraits odometryTraits() {
     S h = inputDefaults(InputType::kMapRoadHeight);
     h.name = odom.name + "_road_height";
     h.filter.name = h.name;
-    h.topic = odom.topic;
-    h.queue_size = odom.queue_size;
-    h.time_offset_s = odom.time_offset_s;
-    h.road_height_stddev_m = odom.road_height_stddev_m;
-    h.road_height_spacing_m = odom.road_height_spacing_m;
-    h.max_range_m = lp.initialization.road_radius_m;
-    h.polyline_types = lp.initialization.road_polyline_types;
+    h.topic = odom.topic, h.queue_size = odom.queue_size, h.time_offset_s = odom.time_offset_s;
+    h.road_height_stddev_m = odom.road_height_stddev_m, h.road_height_spacing_m = odom.road_height_spacing_m;
+    h.max_range_m = lp.initialization.road_radius_m, h.polyline_types = lp.initialization.road_polyline_types;
     return h;
   };
   return t;
