@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <set>
+#include <string>
 
 #include "dkff_localization/ros/input_channel.h"
 #include "dkff_localization/ros/input_registry.h"
@@ -117,9 +119,45 @@ TEST(InputRegistry, EveryTypeHasAnEntryAndAChannel) {
   // gps_velocity and map_road_height come from a gps input's velocity_topic and an odometry input's
   // road_height_from_map, never from `type:`.
   const auto names = configurableInputTypeNames();
-  EXPECT_EQ(names.size(), 11u);
+  for (const auto& name : names) EXPECT_EQ(std::count(names.begin(), names.end(), name), 1) << name;
   EXPECT_EQ(std::count(names.begin(), names.end(), "gps_velocity"), 0);
   EXPECT_EQ(std::count(names.begin(), names.end(), "map_road_height"), 0);
+}
+
+TEST(InputRegistry, TraitsAreConsistentAndSetWhereTheTypesNeedThem) {
+  std::set<std::string> not_sensor_frame, map_relative, yaw_rate, calibrated, seeded, deriving;
+  for (const auto& info : inputTypes()) {
+    const InputTraits& t = info.traits;
+    EXPECT_EQ(static_cast<bool>(t.calibrations), static_cast<bool>(t.wrap_calibration)) << info.name;
+    EXPECT_TRUE(!t.seed || t.calibrations) << info.name;
+    EXPECT_TRUE(!t.position_bias || t.calibrations) << info.name;
+    EXPECT_TRUE(!t.derived || info.configurable) << info.name;
+    if (!t.sensor_frame) not_sensor_frame.insert(info.name);
+    if (t.map_relative) map_relative.insert(info.name);
+    if (t.yaw_rate_row) yaw_rate.insert(info.name);
+    if (t.calibrations) calibrated.insert(info.name);
+    if (t.seed) seeded.insert(info.name);
+    if (t.derived) deriving.insert(info.name);
+  }
+  using Set = std::set<std::string>;
+  EXPECT_EQ(not_sensor_frame, (Set{"odometry", "pose", "steering", "road_height", "map_road_height"}));
+  EXPECT_EQ(map_relative, (Set{"points3d", "camera_points", "camera_lines"}));
+  EXPECT_EQ(yaw_rate, (Set{"odometry", "twist", "imu"}));
+  EXPECT_EQ(calibrated, (Set{"odometry", "imu", "gps"}));
+  EXPECT_EQ(seeded, (Set{"odometry", "imu"}));
+  EXPECT_EQ(deriving, (Set{"gps", "odometry"}));
+  // The yaw rate's row in the odometry twist's z (speed, yaw rate, lateral): second after a fused speed.
+  InputParams odom = inputDefaults(InputType::kOdometry);
+  EXPECT_EQ(inputType(InputType::kOdometry).traits.yaw_rate_row(odom), 1);
+  odom.use_speed = false;
+  EXPECT_EQ(inputType(InputType::kOdometry).traits.yaw_rate_row(odom), 0);
+  odom.use_yaw_rate = false;
+  EXPECT_EQ(inputType(InputType::kOdometry).traits.yaw_rate_row(odom), -1);
+  InputParams gps = inputDefaults(InputType::kGps);
+  gps.estimate_bias = true;
+  EXPECT_EQ(inputType(InputType::kGps).traits.calibrations(gps).size(), 3u);
+  gps.use_altitude = false;
+  EXPECT_EQ(inputType(InputType::kGps).traits.calibrations(gps).size(), 2u);
 }
 
 TEST(LocalizerCoreImuOrientation, TheOrientationHoldsTheYawWhileTheGyroBiasIsEstimated) {
