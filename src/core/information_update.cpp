@@ -20,15 +20,25 @@ using SmallMatrix = Eigen::Matrix<double, D, D, Eigen::ColMajor, maxDim(D), maxD
 template <int D>
 using SmallVector = Eigen::Matrix<double, D, 1, Eigen::ColMajor, maxDim(D), 1>;
 
-// f(D, K) (std::integral_constant) with D = d and K = kPadded columns for d = 2, 3 when the measurement was
-// gathered padded (prepare), Eigen::Dynamic for both otherwise.
+template <int V>
+using Int = std::integral_constant<int, V>;
+
+// f(D, K) with D = d and K = k as std::integral_constant for d = 2, 3 and k <= kMaxStaticColumns, both
+// Eigen::Dynamic otherwise.
+template <int N, int D, int K = 1, typename F>
+auto withColumns(Eigen::Index k, const F& f) {
+  if constexpr (K > GatheredMeasurement<N>::kMaxStaticColumns) {
+    return f(Int<Eigen::Dynamic>(), Int<Eigen::Dynamic>());
+  } else {
+    if (k == K) return f(Int<D>(), Int<K>());
+    return withColumns<N, D, K + 1>(k, f);
+  }
+}
 template <int N, typename F>
-auto withStaticSizes(Eigen::Index d, bool padded, const F& f) {
-  using Padded = std::integral_constant<int, GatheredMeasurement<N>::kPadded>;
-  if (padded && d == 2) return f(std::integral_constant<int, 2>(), Padded());
-  if (padded && d == 3) return f(std::integral_constant<int, 3>(), Padded());
-  using Dynamic = std::integral_constant<int, Eigen::Dynamic>;
-  return f(Dynamic(), Dynamic());
+auto withStaticSizes(Eigen::Index d, Eigen::Index k, const F& f) {
+  if (d == 2) return withColumns<N, 2>(k, f);
+  if (d == 3) return withColumns<N, 3>(k, f);
+  return f(Int<Eigen::Dynamic>(), Int<Eigen::Dynamic>());
 }
 
 }  // namespace
@@ -36,45 +46,56 @@ auto withStaticSizes(Eigen::Index d, bool padded, const F& f) {
 template <int N>
 bool GatheredMeasurement<N>::prepare(const Matrix& H, const ConstMatrixRef& R, const Vector& r) {
   const Eigen::Index d = H.rows(), n = H.cols();
-  c_.resize(0), padded_ = false;
-  if (d < 1 || d > kMaxDim || (N != Eigen::Dynamic && n != N) || R.rows() != d || R.cols() != d ||
-      r.size() != d) {
+  c_.resize(0);
+  if (d < 1 || d > kMaxDim || (N != Eigen::Dynamic && n != N)) return false;
+  Eigen::Index k = 0;
+  c_.resize(n), W_.resize(d, n);
+  for (Eigen::Index col = 0; col < n; ++col) {
+    if (H.col(col).isZero(0.0)) continue;  // a NaN counts as non-zero
+    c_(k) = static_cast<int>(col), W_.col(k++) = H.col(col);
+  }
+  c_.conservativeResize(k), W_.conservativeResize(d, k);
+  return withStaticSizes<N>(d, k, [&](auto D, auto K) { return this->template whiten<decltype(D)::value, decltype(K)::value>(R, r); });
+}
+
+template <int N>
+bool GatheredMeasurement<N>::prepare(const SparseJacobian& H, int n, const ConstMatrixRef& R,
+                                     const Vector& r) {
+  const int d = static_cast<int>(r.size()), k = H.k;
+  c_.resize(0);
+  if (d < 1 || d > SparseJacobian::kMaxRows || (N != Eigen::Dynamic && n != N) || k < 0 || k > n ||
+      k > SparseJacobian::kMaxColumns) {
     return false;
   }
-  Eigen::Index k = 0;
-  c_.resize(n);
-  for (Eigen::Index col = 0; col < n; ++col) {
-    if (!H.col(col).isZero(0.0)) c_(k++) = static_cast<int>(col);  // a NaN counts as non-zero
+  c_.resize(k), W_.resize(d, k);
+  for (int j = 0; j < k; ++j) {
+    if (H.cols[j] < 0 || H.cols[j] >= n) return c_.resize(0), false;
+    c_(j) = H.cols[j];
+    for (int a = 0; a < d; ++a) W_(a, j) = H.values[j][a];
   }
-  c_.conservativeResize(k);
-  padded_ = (d == 2 || d == 3) && k >= 1 && k <= kPadded;
-  return withStaticSizes<N>(d, padded_, [&](auto D, auto K) {
-    return this->template whiten<decltype(D)::value, decltype(K)::value>(H, R, r);
-  });
+  return withStaticSizes<N>(d, k, [&](auto D, auto K) { return this->template whiten<decltype(D)::value, decltype(K)::value>(R, r); });
 }
 
 template <int N>
 template <int D, int K>
-bool GatheredMeasurement<N>::whiten(const Matrix& H, const ConstMatrixRef& R, const Vector& r) {
+bool GatheredMeasurement<N>::whiten(const ConstMatrixRef& R, const Vector& r) {
+  const Eigen::Index d = W_.rows();
+  if (R.rows() != d || R.cols() != d || r.size() != d) return false;
   const Eigen::LLT<SmallMatrix<D>> noise(0.5 * (R + R.transpose()));  // R = L L^T
   if (noise.info() != Eigen::Success) return false;
   // Solved column by column into D-vectors (Eigen unrolls a triangular solve of a vector, not of a matrix).
   const auto L = noise.matrixL();
-  const Eigen::Index k = c_.size();
-  Block<D, K> W = Block<D, K>::Zero(R.rows(), K == Eigen::Dynamic ? k : K);
-  for (Eigen::Index j = 0; j < k; ++j) W.col(j) = L.solve(SmallVector<D>(H.col(c_(j))));
-  W_ = W;
-  c_.conservativeResize(W.cols());
-  for (Eigen::Index j = k; j < W.cols(); ++j) c_(j) = c_(k - 1);
-  w_ = L.solve(SmallVector<D>(r));
-  return W_.allFinite() && w_.allFinite();  // also rejects a non-finite R (its factor is not finite)
+  Block<D, K> W = W_;
+  for (Eigen::Index j = 0; j < W.cols(); ++j) W.col(j) = L.solve(SmallVector<D>(W.col(j)));
+  const SmallVector<D> w = L.solve(SmallVector<D>(r));
+  W_ = W, w_ = w;
+  return allFiniteCoeffs(W) && allFiniteCoeffs(w);  // also rejects a non-finite R (its factor is not finite)
 }
 
 template <int N>
 bool GatheredMeasurement<N>::nis(const MatrixN& M, double& d2) const {
-  return withStaticSizes<N>(w_.size(), padded_, [&](auto D, auto K) {
-    return this->template nisDK<decltype(D)::value, decltype(K)::value>(M, d2);
-  });
+  return withStaticSizes<N>(w_.size(), c_.size(),
+                            [&](auto D, auto K) { return this->template nisDK<decltype(D)::value, decltype(K)::value>(M, d2); });
 }
 
 template <int N>
@@ -96,7 +117,7 @@ bool GatheredMeasurement<N>::nisDK(const MatrixN& M, double& d2) const {
 
 template <int N>
 void GatheredMeasurement<N>::accumulate(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const {
-  withStaticSizes<N>(w_.size(), padded_, [&](auto D, auto K) {
+  withStaticSizes<N>(w_.size(), c_.size(), [&](auto D, auto K) {
     return this->template accumulateDK<decltype(D)::value, decltype(K)::value>(dx, Y, y, r_Rinv_r), true;
   });
 }

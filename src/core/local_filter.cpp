@@ -52,31 +52,30 @@ bool LocalFilter<N>::evaluateInto(const Measurement& m, const MeasurementModel& 
   if (d < 1 || m.z.size() != d || m.R.rows() != d || m.R.cols() != d) return false;
   Workspace& w = workspace(d);
   w.R_model.resize(0, 0);
+  // prepare() rejects non-finite H or r and an R that is not positive definite.
   if (d <= SparseJacobian::kMaxRows && mm.hasSparseJacobian()) {  // r and H by its columns in one call
     w.r.resize(d);
-    if (!mm.evaluateSparse(x, idx, m.z, w.r.data(), sparse_)) return false;
-    sparse_.toDense(d, state_size_, w.H);
-  } else {
-    if (!mm.evaluateAtPrior(x, M, idx, w.h, w.H, w.R_model)) return false;
-    if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
-    if (w.R_model.size() != 0 && (w.R_model.rows() != d || w.R_model.cols() != d)) return false;
-    mm.residualInto(m.z, w.h, w.r);
-    if (w.r.size() != d) return false;
-    // Rows compared with -h (an equivalent form of h, e.g. a flipped Hesse line): their Jacobian is -H.
-    if (const std::uint32_t flips = mm.residualRowFlips(m.z, w.h)) {
-      for (int k = 0; k < d; ++k) {
-        if ((flips >> k) & 1u) {
-          w.H.row(k) = -w.H.row(k);
-          if (w.R_model.size() != 0) {  // S R_model S
-            w.R_model.row(k) = -w.R_model.row(k);
-            w.R_model.col(k) = -w.R_model.col(k);
-          }
+    return mm.evaluateSparse(x, idx, m.z, w.r.data(), sparse_) &&
+           gathered_.prepare(sparse_, state_size_, m.R, w.r);
+  }
+  if (!mm.evaluateAtPrior(x, M, idx, w.h, w.H, w.R_model)) return false;
+  if (w.h.size() != d || w.H.rows() != d || w.H.cols() != state_size_) return false;
+  if (w.R_model.size() != 0 && (w.R_model.rows() != d || w.R_model.cols() != d)) return false;
+  mm.residualInto(m.z, w.h, w.r);
+  if (w.r.size() != d) return false;
+  // Rows compared with -h (an equivalent form of h, e.g. a flipped Hesse line): their Jacobian is -H.
+  if (const std::uint32_t flips = mm.residualRowFlips(m.z, w.h)) {
+    for (int k = 0; k < d; ++k) {
+      if ((flips >> k) & 1u) {
+        w.H.row(k) = -w.H.row(k);
+        if (w.R_model.size() != 0) {  // S R_model S
+          w.R_model.row(k) = -w.R_model.row(k);
+          w.R_model.col(k) = -w.R_model.col(k);
         }
       }
     }
-    if (w.R_model.size() != 0) w.R_total = m.R + w.R_model;
   }
-  // prepare() rejects non-finite H or r and an R that is not positive definite.
+  if (w.R_model.size() != 0) w.R_total = m.R + w.R_model;
   return gathered_.prepare(w.H, noise(m, w), w.r);
 }
 

@@ -40,6 +40,7 @@ void checkAgainstDenseFormulas(int n) {
   using VectorN = Eigen::Matrix<double, N, 1>;
   std::mt19937 rng(11 + n);
   std::normal_distribution<double> g(0.0, 1.0);
+  int sparse_checked = 0;
   for (int trial = 0; trial < 50; ++trial) {
     const int d = 1 + trial % GatheredMeasurement<N>::kMaxDim;
     const Matrix H = randomSparseJacobian(rng, d, n);
@@ -68,6 +69,31 @@ void checkAgainstDenseFormulas(int n) {
                 1e-8 * (1.0 + y.norm()));
     EXPECT_NEAR(rr, r.dot(Rinv * r), 1e-8 * (1.0 + rr));
 
+    // H by its non-zero columns (a model's evaluateSparse) gives the same gate and information.
+    SparseJacobian J;
+    for (int c = 0; c < n && d <= SparseJacobian::kMaxRows; ++c) {
+      if (H.col(c).isZero(0.0) || J.k == SparseJacobian::kMaxColumns) continue;
+      J.cols[J.k] = c;
+      for (int a = 0; a < d; ++a) J.values[J.k][a] = H(a, c);
+      ++J.k;
+    }
+    Matrix H_sparse;
+    J.toDense(d, n, H_sparse);
+    if (d <= SparseJacobian::kMaxRows && H_sparse == H) {
+      GatheredMeasurement<N> s;
+      ASSERT_TRUE(s.prepare(J, n, R, r));
+      double d2_sparse = -1.0;
+      ASSERT_TRUE(s.nis(M, d2_sparse));
+      EXPECT_NEAR(d2_sparse, d2, 1e-12 * (1.0 + d2));
+      MatrixN Y_sparse = MatrixN::Zero(n, n);
+      VectorN y_sparse = VectorN::Zero(n);
+      double rr_sparse = 0.0;
+      s.accumulate(dx, Y_sparse, y_sparse, rr_sparse);
+      EXPECT_NEAR((Y_sparse - Y).norm(), 0.0, 1e-12 * (1.0 + Y.norm()));
+      EXPECT_NEAR((y_sparse - y).norm(), 0.0, 1e-12 * (1.0 + y.norm()));
+      ++sparse_checked;
+    }
+
     // Eq 19/20 at the prior (dx = 0) against the Kalman-gain form x_i - m = M H^T S^-1 r, and the NIS by
     // Woodbury, r^T R^-1 r - y^T P_i y = r^T S^-1 r.
     Y.setZero(n, n), y.setZero(n), rr = 0.0;
@@ -87,6 +113,7 @@ void checkAgainstDenseFormulas(int n) {
     EXPECT_NEAR(T, T_full, 1e-7 * (1.0 + T_full));
     EXPECT_EQ(dof, dof_full);
   }
+  EXPECT_GT(sparse_checked, 5);
 }
 
 TEST(GatheredMeasurement, MatchesDenseFormulas13) { checkAgainstDenseFormulas<13>(13); }

@@ -24,12 +24,14 @@ class GatheredMeasurement {
   using MatrixN = Eigen::Matrix<double, N, N>;
   using VectorN = Eigen::Matrix<double, N, 1>;
   static constexpr int kMaxDim = kMaxMeasurementDimension;
-  /// d = 2, 3 and at most this many non-zero columns: H_c is padded to it (compile-time sizes).
-  static constexpr int kPadded = N == Eigen::Dynamic || N > 8 ? 8 : N;
+  /// d = 2, 3 with at most this many non-zero columns k: d and k are compile-time sizes.
+  static constexpr int kMaxStaticColumns = N == Eigen::Dynamic || N > 8 ? 8 : N;
 
   /// Gathers H's non-zero columns and whitens H_c and r with R's Cholesky factor. False when R (symmetrized)
   /// is not positive definite, H, R or r hold non-finite values, or the sizes disagree.
   bool prepare(const Matrix& H, const ConstMatrixRef& R, const Vector& r);
+  /// The same for H given by its non-zero columns (a model's evaluateSparse) on a state of n states.
+  bool prepare(const SparseJacobian& H, int n, const ConstMatrixRef& R, const Vector& r);
   /// The gate statistic d2 = r^T (H M H^T + R)^-1 r. False when it is not finite.
   bool nis(const MatrixN& M, double& d2) const;
   /// Y += H^T R^-1 H, y += H^T R^-1 (r + H dx) (dx = x_lin - m, the iterated linearization's term; zero
@@ -43,23 +45,20 @@ class GatheredMeasurement {
                               C == Eigen::Dynamic ? N : C>;
   template <int K>
   using Indices = Eigen::Matrix<int, K, 1, Eigen::ColMajor, K == Eigen::Dynamic ? N : K, 1>;
-  using MatrixDC = Block<Eigen::Dynamic, Eigen::Dynamic>;
-  using VectorD = Block<Eigen::Dynamic, 1>;
 
-  // The three steps with d = D and K = kPadded columns (zero columns pad H_c) as compile-time constants for
-  // d = 2, 3 and k <= kPadded (cameras, GPS, IMU: Eigen unrolls the small products and factorizations instead
-  // of looping over run-time sizes), D = K = Eigen::Dynamic otherwise.
+  // The three steps with D = d and K = k as compile-time constants for d = 2, 3 and k <= kMaxStaticColumns
+  // (cameras, GPS, IMU: Eigen unrolls the small products and factorizations instead of looping over run-time
+  // sizes), D = K = Eigen::Dynamic otherwise.
   template <int D, int K>
-  bool whiten(const Matrix& H, const ConstMatrixRef& R, const Vector& r);
+  bool whiten(const ConstMatrixRef& R, const Vector& r);
   template <int D, int K>
   bool nisDK(const MatrixN& M, double& d2) const;
   template <int D, int K>
   void accumulateDK(const VectorN& dx, MatrixN& Y, VectorN& y, double& r_Rinv_r) const;
 
-  bool padded_ = false;        // c_ and W_ padded to kPadded columns (the last column repeated, W_ zero)
-  Indices<Eigen::Dynamic> c_;  // the columns where H is non-zero, ascending
-  MatrixDC W_;                 // L^-1 H_c
-  VectorD w_;                  // L^-1 r
+  Indices<Eigen::Dynamic> c_;                  // the columns where H is non-zero, ascending
+  Block<Eigen::Dynamic, Eigen::Dynamic> W_;    // H_c, then L^-1 H_c
+  Block<Eigen::Dynamic, 1> w_;                 // L^-1 r
 };
 
 /// The local posterior of eq 19/20 from the information increments (Y, y) at the prior (m, M):
