@@ -14,7 +14,7 @@ class Engine : public FusionEngine {
  public:
   explicit Engine(std::shared_ptr<const MotionModel> model)
       : model_(std::move(model)), n_(model_->size()), master_(n_) {
-    prior_.m.setZero(n_), prior_.M.setZero(n_, n_), prior_.M_inv.setZero(n_, n_);
+    prior_.m.setZero(n_), prior_.M.setZero(n_, n_);
   }
 
   int addLocalFilter(const LocalFilterConfig& config) override {

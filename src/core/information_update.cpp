@@ -133,37 +133,84 @@ void GatheredMeasurement<N>::accumulateDK(const VectorN& dx, MatrixN& Y, VectorN
   y(c) += W.transpose().lazyProduct(w_lin);
 }
 
+namespace {
+
+// posterior() on the blocks of the states c; dx = M(:, c) u.
+template <typename MatrixC, typename VectorC>
+bool posteriorOn(const MatrixC& M_cc, const MatrixC& Y_cc, const VectorC& y_c, VectorC& u, double& y_P_y,
+                 MatrixC* P) {
+  const Eigen::LLT<MatrixC> prior(M_cc);  // M_cc = L L^T
+  if (prior.info() != Eigen::Success) return false;
+  const MatrixC L = prior.matrixL();
+  MatrixC A = L.transpose().lazyProduct(Y_cc.lazyProduct(L));
+  A.diagonal().array() += 1.0;
+  const Eigen::LLT<MatrixC> gain(A);  // A = L_A L_A^T
+  if (gain.info() != Eigen::Success) return false;
+  const VectorC z = gain.matrixL().solve(L.transpose().lazyProduct(y_c));  // L_A^-1 L^T y_c
+  y_P_y = z.squaredNorm();
+  u = prior.matrixU().solve(gain.matrixU().solve(z));  // (I + Y_cc M_cc)^-1 y_c
+  if (P != nullptr) {
+    const MatrixC K = gain.matrixL().solve(L.transpose());  // P = L A^-1 L^T = K^T K
+    *P = K.transpose().lazyProduct(K);
+  }
+  return allFiniteCoeffs(u) && std::isfinite(y_P_y) && (P == nullptr || allFiniteCoeffs(*P));
+}
+
+// The states where the information matrix Y is positive (the others' rows and columns of Y vanish).
 template <int N>
-bool localPosterior(const Eigen::Matrix<double, N, N>& M_inv, const Eigen::Matrix<double, N, N>& Y,
-                    const Eigen::Matrix<double, N, 1>& y, Eigen::Matrix<double, N, 1>& dx, double& y_P_y) {
-  const Eigen::LLT<Eigen::Matrix<double, N, N>> information(M_inv + Y);  // P_i^-1 (eq 19)
-  if (information.info() != Eigen::Success) return false;
-  dx = information.solve(y);  // x_i - m = P_i y (eq 20)
-  y_P_y = y.dot(dx);
-  return dx.allFinite() && std::isfinite(y_P_y);
+using Observed = Eigen::Matrix<int, Eigen::Dynamic, 1, Eigen::ColMajor, N, 1>;
+template <int N>
+Observed<N> observedStates(const Eigen::Matrix<double, N, N>& Y) {
+  Observed<N> c(Y.rows());
+  Eigen::Index k = 0;
+  for (Eigen::Index i = 0; i < Y.rows(); ++i) {
+    if (Y(i, i) > 0.0) c(k++) = static_cast<int>(i);
+  }
+  c.conservativeResize(k);
+  return c;
+}
+
+template <int N>
+using MatrixC = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, N, N>;
+template <int N>
+using VectorC = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, N, 1>;
+
+}  // namespace
+
+template <int N>
+bool posterior(const Eigen::Matrix<double, N, N>& M, const Eigen::Matrix<double, N, N>& Y,
+               const Eigen::Matrix<double, N, 1>& y, Eigen::Matrix<double, N, 1>& dx, double& y_P_y,
+               Eigen::Matrix<double, N, N>* P) {
+  if (P != nullptr) {  // every state (the master): fixed sizes
+    Eigen::Matrix<double, N, 1> u;
+    if (!posteriorOn(M, Y, y, u, y_P_y, P)) return false;
+    dx = M.lazyProduct(u);
+    return allFiniteCoeffs(dx);
+  }
+  const auto c = observedStates(Y);
+  const MatrixC<N> M_cc = M(c, c), Y_cc = Y(c, c);
+  const VectorC<N> y_c = y(c);
+  VectorC<N> u;
+  if (!posteriorOn<MatrixC<N>, VectorC<N>>(M_cc, Y_cc, y_c, u, y_P_y, nullptr)) return false;
+  dx = M(Eigen::all, c).lazyProduct(u);
+  return allFiniteCoeffs(dx);
 }
 
 template <int N>
 double observedLocalMasterStatistic(const Eigen::Matrix<double, N, N>& Y,
                                     const Eigen::Matrix<double, N, 1>& y,
                                     const Eigen::Matrix<double, N, N>& M, int& dof) {
-  Eigen::Matrix<int, Eigen::Dynamic, 1, Eigen::ColMajor, N, 1> c(Y.rows());
-  Eigen::Index k = 0;
-  for (Eigen::Index i = 0; i < Y.rows(); ++i) {
-    if (Y(i, i) > 0.0) c(k++) = static_cast<int>(i);
-  }
-  c.conservativeResize(k);
-  using MatrixCC = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, N, N>;
-  using VectorC = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, N, 1>;
-  const MatrixCC Y_cc = Y(c, c), M_cc = M(c, c);
-  const VectorC y_c = y(c);
+  const auto c = observedStates(Y);
+  const MatrixC<N> Y_cc = Y(c, c), M_cc = M(c, c);
+  const VectorC<N> y_c = y(c);
   return localMasterStatistic(Y_cc, y_c, M_cc, dof);
 }
 
 #define DKFF_INSTANTIATE(N)                                                                                  \
   template class GatheredMeasurement<N>;                                                                     \
-  template bool localPosterior<N>(const Eigen::Matrix<double, N, N>&, const Eigen::Matrix<double, N, N>&,    \
-                                  const Eigen::Matrix<double, N, 1>&, Eigen::Matrix<double, N, 1>&, double&); \
+  template bool posterior<N>(const Eigen::Matrix<double, N, N>&, const Eigen::Matrix<double, N, N>&,         \
+                             const Eigen::Matrix<double, N, 1>&, Eigen::Matrix<double, N, 1>&, double&,       \
+                             Eigen::Matrix<double, N, N>*);                                                   \
   template double observedLocalMasterStatistic<N>(const Eigen::Matrix<double, N, N>&,                        \
                                                   const Eigen::Matrix<double, N, 1>&,                        \
                                                   const Eigen::Matrix<double, N, N>&, int&);

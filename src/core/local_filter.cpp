@@ -170,7 +170,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
 
   // Local posterior P_i^-1 = M^-1 + Y, x_i = m + P_i y (eq 19/20); dx = P_i y is needed only to relinearize.
   double y_P_y = 0.0;
-  if (!localPosterior<N>(prior.M_inv, Y, y_, dx_, y_P_y)) {
+  if (!posterior<N>(prior.M, Y, y_, dx_, y_P_y)) {
     stats_.rejected_invalid += accepted_.size();
     return false;
   }
@@ -193,7 +193,7 @@ bool LocalFilter<N>::update(const FeedbackPrior<N>& prior, const MotionModel& mo
     }
     if (!ok) break;  // h undefined at the iterate: keep the last good linearization
     double unused_q = 0.0;
-    if (!localPosterior<N>(prior.M_inv, Y_next_, y_next_, dx_next_, unused_q)) break;
+    if (!posterior<N>(prior.M, Y_next_, y_next_, dx_next_, unused_q)) break;
     const double change = (dx_next_ - dx_).norm();
     Y.swap(Y_next_), y_.swap(y_next_), dx_.swap(dx_next_);
     if (change <= 1e-10 * (1.0 + dx_.norm())) break;

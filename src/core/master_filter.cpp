@@ -97,11 +97,7 @@ bool MasterFilter<N>::feedback(FeedbackPrior<N>& prior) const {
   prior.m = m_;
   prior.M = M_;
   prior.m_dynamic = m_;
-  const Eigen::LLT<MatrixN> llt(M_);
-  if (llt.info() != Eigen::Success) return false;
-  prior.M_inv = llt.solve(MatrixN::Identity(n_, n_));
-  prior.M_inv = (0.5 * (prior.M_inv + prior.M_inv.transpose())).eval();
-  return allFiniteCoeffs(prior.M_inv);
+  return allFiniteCoeffs(M_);  // positive definite: set(), predictTo(), inflate() and fuse() keep it so
 }
 
 template <int N>
@@ -109,29 +105,16 @@ bool MasterFilter<N>::fuse(const FeedbackPrior<N>& prior, const LocalContributio
                            const MotionModel& model) {
   if (n < 1) return true;
   // Eq 21 with P_i^-1 = M^-1 + Y_i and P_i^-1 x_i = P_i^-1 m + y_i:
-  //   P^-1 = sum P_i^-1 - (n-1) M^-1 = M^-1 + sum Y_i,   x = P (sum P_i^-1 x_i - (n-1) M^-1 m) = m + P sum
-  //   y_i.
-  MatrixN info = prior.M_inv;
-  VectorN y = VectorN::Zero(n_);
-  for (int i = 0; i < n; ++i) {
-    info += *contributions[i].Y;
-    y += *contributions[i].y;
-  }
-  // Cholesky of the Jacobi-scaled information D^-1/2 A D^-1/2 (unit diagonal): the states have different
-  // units, so conditioning is judged after scaling.
-  const VectorN d = info.diagonal();
-  if (!(d.array() > 0.0).all() || !d.allFinite()) return false;
-  const VectorN s = d.cwiseSqrt().cwiseInverse();
-  const Eigen::LLT<MatrixN> llt(s.asDiagonal() * info * s.asDiagonal());
-  if (llt.info() != Eigen::Success) return false;
-  // With a unit diagonal the largest Cholesky pivot is <= 1, so a smallest pivot^2 above 1e-14 bounds the
-  // (scaled) condition number estimate (max/min pivot)^2 below 1e14.
-  const double min_pivot = llt.matrixLLT().diagonal().minCoeff();
-  if (!(min_pivot * min_pivot > 1e-14)) return false;
-  const VectorN dx = s.cwiseProduct(llt.solve(s.cwiseProduct(y)));  // x - m = P sum y_i
-  MatrixN P = s.asDiagonal() * llt.solve(MatrixN::Identity(n_, n_)) * s.asDiagonal();
+  //   P^-1 = sum P_i^-1 - (n-1) M^-1 = M^-1 + sum Y_i,   x = P (sum P_i^-1 x_i - (n-1) M^-1 m) = m + P sum y_i,
+  // solved as eq 19/20 with the summed increments (posterior(), without M^-1).
+  MatrixN Y = *contributions[0].Y;
+  VectorN y = *contributions[0].y;
+  for (int i = 1; i < n; ++i) Y += *contributions[i].Y, y += *contributions[i].y;
+  VectorN dx;
+  MatrixN P;
+  double unused = 0.0;
+  if (!posterior<N>(prior.M, Y, y, dx, unused, &P)) return false;
   P = (0.5 * (P + P.transpose())).eval();
-  if (!allFiniteCoeffs(dx) || !allFiniteCoeffs(P)) return false;
   x_dyn_ = prior.m;
   x_dyn_ += dx;
   model.normalize(x_dyn_);

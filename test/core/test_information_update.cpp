@@ -98,13 +98,21 @@ void checkAgainstDenseFormulas(int n) {
     // Woodbury, r^T R^-1 r - y^T P_i y = r^T S^-1 r.
     Y.setZero(n, n), y.setZero(n), rr = 0.0;
     w.accumulate(VectorN::Zero(n), Y, y, rr);
-    const MatrixN M_inv = Matrix(M).inverse();
     VectorN post(n);
     double q = 0.0;
-    ASSERT_TRUE(localPosterior<N>(M_inv, Y, y, post, q));
+    ASSERT_TRUE(posterior<N>(M, Y, y, post, q));
     const Vector gain_form = Matrix(M) * H.transpose() * S.llt().solve(r);
     EXPECT_NEAR((Vector(post) - gain_form).norm(), 0.0, 1e-7 * (1.0 + gain_form.norm()));
     EXPECT_NEAR(rr - q, d2, 1e-7 * (1.0 + d2));
+    // Over every state (the master, eq 21): P = (M^-1 + Y)^-1 and the same dx and y^T P y.
+    MatrixN P(n, n);
+    VectorN post_all(n);
+    double q_all = 0.0;
+    ASSERT_TRUE(posterior<N>(M, Y, y, post_all, q_all, &P));
+    const Matrix P_explicit = (Matrix(M).inverse() + Matrix(Y)).inverse();
+    EXPECT_NEAR((Matrix(P) - P_explicit).norm(), 0.0, 1e-8 * (1.0 + P_explicit.norm()));
+    EXPECT_NEAR((post_all - post).norm(), 0.0, 1e-8 * (1.0 + post.norm()));
+    EXPECT_NEAR(q_all, q, 1e-8 * (1.0 + q));
 
     // The local-vs-master statistic on the observed states equals the one on the full state.
     int dof = -1, dof_full = -2;
@@ -163,14 +171,14 @@ TEST(GatheredMeasurement, RejectsBadNoiseNonFiniteValuesAndSizes) {
 TEST(LocalPosterior, NoInformationGivesThePrior) {
   const Eigen::Matrix<double, 7, 7> Y = Eigen::Matrix<double, 7, 7>::Zero();
   const Eigen::Matrix<double, 7, 1> y = Eigen::Matrix<double, 7, 1>::Zero();
-  const Eigen::Matrix<double, 7, 7> M_inv = Eigen::Matrix<double, 7, 7>::Identity();
+  const Eigen::Matrix<double, 7, 7> M = Eigen::Matrix<double, 7, 7>::Identity();
   double q = 1.0;
   Eigen::Matrix<double, 7, 1> dx = Eigen::Matrix<double, 7, 1>::Ones();
-  ASSERT_TRUE(localPosterior<7>(M_inv, Y, y, dx, q));
+  ASSERT_TRUE(posterior<7>(M, Y, y, dx, q));
   EXPECT_EQ(q, 0.0);
   EXPECT_EQ(dx.norm(), 0.0);
   int dof = -1;
-  EXPECT_EQ(observedLocalMasterStatistic<7>(Y, y, M_inv, dof), 0.0);
+  EXPECT_EQ(observedLocalMasterStatistic<7>(Y, y, M, dof), 0.0);
   EXPECT_EQ(dof, 0);
 }
 

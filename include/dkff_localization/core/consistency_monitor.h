@@ -4,10 +4,10 @@
 // updating to monitor itself) and re-admitted after readmission_time_s without interruption of consistency.
 #pragma once
 
+#include <Eigen/Cholesky>
 #include <cmath>
 #include <deque>
 #include <limits>
-#include <utility>
 
 #include "dkff_localization/core/types.h"
 
@@ -15,40 +15,18 @@ namespace dkff_localization {
 namespace core {
 
 /// x^T A^+ x for a symmetric positive semidefinite A and x in (numerically near) the range of A, with
-/// rank = the numerical rank of A: a diagonally pivoted Cholesky factorization stops at the first pivot below
-/// rel_tol * the largest pivot (the rest of A is then numerically zero). Returns NaN when A or x are not
-/// finite.
+/// rank = the numerical rank of A. Eigen's LDLT pivots on the largest remaining diagonal, A = P^T L D L^T P;
+/// from the first pivot at or below rel_tol * the largest one the rest of A is numerically zero, so
+/// x^T A^+ x = sum t_i^2 / D_i over the pivots before it, with L t = P x. NaN when A or x are not finite.
 template <typename MatA, typename VecX>
-double psdPseudoInverseQuadratic(const MatA& A_in, const VecX& x_in, double rel_tol, int& rank) {
-  typename MatA::PlainObject A = A_in;
-  typename VecX::PlainObject x = x_in;
+double psdPseudoInverseQuadratic(const MatA& A, const VecX& x, double rel_tol, int& rank) {
   rank = 0;
   if (!A.allFinite() || !x.allFinite()) return std::numeric_limits<double>::quiet_NaN();
-  const int n = static_cast<int>(A.rows());
-  double first_pivot = 0.0, q = 0.0;
-  for (int k = 0; k < n; ++k) {
-    int p = k;
-    for (int i = k + 1; i < n; ++i) {
-      if (A(i, i) > A(p, p)) p = i;
-    }
-    if (k == 0) first_pivot = A(p, p);
-    if (!(A(p, p) > rel_tol * first_pivot) || !(first_pivot > 0.0)) break;
-    if (p != k) {  // symmetric permutation of row/column k and p
-      A.row(k).swap(A.row(p));
-      A.col(k).swap(A.col(p));
-      std::swap(x(k), x(p));
-    }
-    const double l_kk = std::sqrt(A(k, k));
-    const double t = x(k) / l_kk;  // forward substitution of L t = x
-    q += t * t;
-    const int m = n - k - 1;
-    if (m > 0) {
-      const auto l = (A.col(k).tail(m) / l_kk).eval();
-      x.tail(m) -= l * t;
-      A.bottomRightCorner(m, m) -= l * l.transpose();
-    }
-    ++rank;
-  }
+  const Eigen::LDLT<typename MatA::PlainObject> ldlt(A);
+  const auto& D = ldlt.vectorD();
+  const typename VecX::PlainObject t = ldlt.matrixL().solve(ldlt.transpositionsP() * x);
+  double q = 0.0;
+  for (; rank < D.size() && D(rank) > rel_tol * D(0) && D(0) > 0.0; ++rank) q += t(rank) * t(rank) / D(rank);
   return q;
 }
 

@@ -2,7 +2,7 @@
 //   innovation covariance  S = H M H^T + R
 //   gate statistic (NIS)   d2 = r^T S^-1 r                       (against a chi-square quantile, gating.h)
 //   information            Y += H^T R^-1 H,  y += H^T R^-1 (r + H (x_lin - m))
-//   local posterior        P_i^-1 = M^-1 + Y,  x_i = m + P_i y   (eq 19/20)
+//   posterior              P_i^-1 = M^-1 + Y,  x_i = m + P_i y   (eq 19/20; eq 21 with the sums)
 // A measurement is kept on the columns c where its Jacobian is non-zero (a camera point touches 5 of the 13
 // states), whitened by the Cholesky factor of its noise, R = L L^T: W = L^-1 H_c, w = L^-1 r. Then
 // S = L (W M_cc W^T + I) L^T, so d2 = w^T (W M_cc W^T + I)^-1 w, and H^T R^-1 H = W^T W, H^T R^-1 r = W^T w.
@@ -61,12 +61,17 @@ class GatheredMeasurement {
   Block<Eigen::Dynamic, 1> w_;                 // L^-1 r
 };
 
-/// The local posterior of eq 19/20 from the information increments (Y, y) at the prior (m, M):
-/// P_i = (M^-1 + Y)^-1, dx = x_i - m = P_i y and y^T P_i y (the NIS by Woodbury, r^T S^-1 r = r^T R^-1 r -
-/// y^T P_i y). False when M^-1 + Y is not positive definite or a result is not finite.
+/// The posterior of the prior (m, M) under information increments (Y, y): eq 19/20 for one local filter,
+/// eq 21 for their sums (the master): P = (M^-1 + Y)^-1, dx = x - m = P y and y^T P y (the NIS by Woodbury,
+/// r^T S^-1 r = r^T R^-1 r - y^T P y), without M^-1. Y and y vanish outside the states c that Y observes;
+/// with M_cc = L L^T and A = I + L^T Y_cc L (positive definite, eigenvalues >= 1), P E_c = M E_c (I + Y_cc
+/// M_cc)^-1 gives dx = M(:, c) L^-T A^-1 L^T y_c and y^T P y = y_c^T L A^-1 L^T y_c; over every state
+/// P = L A^-1 L^T. With P given, c is every state and P is filled. False when M_cc is not positive definite
+/// or a result is not finite.
 template <int N>
-bool localPosterior(const Eigen::Matrix<double, N, N>& M_inv, const Eigen::Matrix<double, N, N>& Y,
-                    const Eigen::Matrix<double, N, 1>& y, Eigen::Matrix<double, N, 1>& dx, double& y_P_y);
+bool posterior(const Eigen::Matrix<double, N, N>& M, const Eigen::Matrix<double, N, N>& Y,
+               const Eigen::Matrix<double, N, 1>& y, Eigen::Matrix<double, N, 1>& dx, double& y_P_y,
+               Eigen::Matrix<double, N, N>* P = nullptr);
 
 /// localMasterStatistic (consistency_monitor.h) on the states the filter observes (positive diagonal of Y):
 /// Y and y vanish outside them, and so does Y + Y M Y.

@@ -28,7 +28,6 @@ struct FeedbackPrior {
   double t_s = 0.0;
   VectorN m;         ///< prior mean
   MatrixN M;         ///< prior covariance
-  MatrixN M_inv;     ///< M^-1 (from a Cholesky factorization of M)
   Vector m_dynamic;  ///< m as a dynamic vector, for MeasurementModel::evaluate
 };
 

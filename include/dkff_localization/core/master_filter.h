@@ -2,7 +2,7 @@
 // M), predicts it with the motion model to the next epoch, feeds it back as the prior of every local filter,
 // and fuses the local posteriors of the n contributing filters,
 //   P^-1 = sum_i P_i^-1 - (n-1) M^-1,   x = P (sum_i P_i^-1 x_i - (n-1) M^-1 m),
-// computed in the equivalent and well-conditioned form P^-1 = M^-1 + sum_i Y_i, x = m + P sum_i y_i.
+// computed in the equivalent form P^-1 = M^-1 + sum_i Y_i, x = m + P sum_i y_i (posterior(), without M^-1).
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -29,10 +29,10 @@ class MasterFilter {
   void predictTo(double t_s, const MotionModel& model);
   /// M += dM (kept symmetric positive definite). False when the result is not finite.
   bool inflate(const MatrixN& dM);
-  /// Fills the feedback prior of the current epoch (M^-1 via Cholesky). False if M is not positive definite.
+  /// Fills the feedback prior of the current epoch. False if M is not finite.
   bool feedback(FeedbackPrior<N>& prior) const;
-  /// Eq 21 over the contributions of the n contributing filters (n >= 1). False (estimate unchanged) if the
-  /// fused information matrix is not positive definite or the result is not finite.
+  /// Eq 21 over the contributions of the n contributing filters (n >= 1). False (estimate unchanged) if M is
+  /// not positive definite or the result is not finite.
   bool fuse(const FeedbackPrior<N>& prior, const LocalContribution<N>* contributions, int n,
             const MotionModel& model);
 
