@@ -40,6 +40,7 @@ void checkAgainstDenseFormulas(int n) {
   using VectorN = Eigen::Matrix<double, N, 1>;
   std::mt19937 rng(11 + n);
   std::normal_distribution<double> g(0.0, 1.0);
+  int sparse_checked = 0;
   for (int trial = 0; trial < 50; ++trial) {
     const int d = 1 + trial % GatheredMeasurement<N>::kMaxDim;
     const Matrix H = randomSparseJacobian(rng, d, n);
@@ -68,17 +69,50 @@ void checkAgainstDenseFormulas(int n) {
                 1e-8 * (1.0 + y.norm()));
     EXPECT_NEAR(rr, r.dot(Rinv * r), 1e-8 * (1.0 + rr));
 
+    // H by its non-zero columns (a model's evaluateSparse) gives the same gate and information.
+    SparseJacobian J;
+    for (int c = 0; c < n && d <= SparseJacobian::kMaxRows; ++c) {
+      if (H.col(c).isZero(0.0) || J.k == SparseJacobian::kMaxColumns) continue;
+      J.cols[J.k] = c;
+      for (int a = 0; a < d; ++a) J.values[J.k][a] = H(a, c);
+      ++J.k;
+    }
+    Matrix H_sparse;
+    J.toDense(d, n, H_sparse);
+    if (d <= SparseJacobian::kMaxRows && H_sparse == H) {
+      GatheredMeasurement<N> s;
+      ASSERT_TRUE(s.prepare(J, n, R, r));
+      double d2_sparse = -1.0;
+      ASSERT_TRUE(s.nis(M, d2_sparse));
+      EXPECT_NEAR(d2_sparse, d2, 1e-12 * (1.0 + d2));
+      MatrixN Y_sparse = MatrixN::Zero(n, n);
+      VectorN y_sparse = VectorN::Zero(n);
+      double rr_sparse = 0.0;
+      s.accumulate(dx, Y_sparse, y_sparse, rr_sparse);
+      EXPECT_NEAR((Y_sparse - Y).norm(), 0.0, 1e-12 * (1.0 + Y.norm()));
+      EXPECT_NEAR((y_sparse - y).norm(), 0.0, 1e-12 * (1.0 + y.norm()));
+      ++sparse_checked;
+    }
+
     // Eq 19/20 at the prior (dx = 0) against the Kalman-gain form x_i - m = M H^T S^-1 r, and the NIS by
     // Woodbury, r^T R^-1 r - y^T P_i y = r^T S^-1 r.
     Y.setZero(n, n), y.setZero(n), rr = 0.0;
     w.accumulate(VectorN::Zero(n), Y, y, rr);
-    const MatrixN M_inv = Matrix(M).inverse();
     VectorN post(n);
     double q = 0.0;
-    ASSERT_TRUE(localPosterior<N>(M_inv, Y, y, post, q));
+    ASSERT_TRUE(posterior<N>(M, Y, y, post, q));
     const Vector gain_form = Matrix(M) * H.transpose() * S.llt().solve(r);
     EXPECT_NEAR((Vector(post) - gain_form).norm(), 0.0, 1e-7 * (1.0 + gain_form.norm()));
     EXPECT_NEAR(rr - q, d2, 1e-7 * (1.0 + d2));
+    // Over every state (the master, eq 21): P = (M^-1 + Y)^-1 and the same dx and y^T P y.
+    MatrixN P(n, n);
+    VectorN post_all(n);
+    double q_all = 0.0;
+    ASSERT_TRUE(posterior<N>(M, Y, y, post_all, q_all, &P));
+    const Matrix P_explicit = (Matrix(M).inverse() + Matrix(Y)).inverse();
+    EXPECT_NEAR((Matrix(P) - P_explicit).norm(), 0.0, 1e-8 * (1.0 + P_explicit.norm()));
+    EXPECT_NEAR((post_all - post).norm(), 0.0, 1e-8 * (1.0 + post.norm()));
+    EXPECT_NEAR(q_all, q, 1e-8 * (1.0 + q));
 
     // The local-vs-master statistic on the observed states equals the one on the full state.
     int dof = -1, dof_full = -2;
@@ -87,6 +121,7 @@ void checkAgainstDenseFormulas(int n) {
     EXPECT_NEAR(T, T_full, 1e-7 * (1.0 + T_full));
     EXPECT_EQ(dof, dof_full);
   }
+  EXPECT_GT(sparse_checked, 5);
 }
 
 TEST(GatheredMeasurement, MatchesDenseFormulas13) { checkAgainstDenseFormulas<13>(13); }
@@ -136,14 +171,14 @@ TEST(GatheredMeasurement, RejectsBadNoiseNonFiniteValuesAndSizes) {
 TEST(LocalPosterior, NoInformationGivesThePrior) {
   const Eigen::Matrix<double, 7, 7> Y = Eigen::Matrix<double, 7, 7>::Zero();
   const Eigen::Matrix<double, 7, 1> y = Eigen::Matrix<double, 7, 1>::Zero();
-  const Eigen::Matrix<double, 7, 7> M_inv = Eigen::Matrix<double, 7, 7>::Identity();
+  const Eigen::Matrix<double, 7, 7> M = Eigen::Matrix<double, 7, 7>::Identity();
   double q = 1.0;
   Eigen::Matrix<double, 7, 1> dx = Eigen::Matrix<double, 7, 1>::Ones();
-  ASSERT_TRUE(localPosterior<7>(M_inv, Y, y, dx, q));
+  ASSERT_TRUE(posterior<7>(M, Y, y, dx, q));
   EXPECT_EQ(q, 0.0);
   EXPECT_EQ(dx.norm(), 0.0);
   int dof = -1;
-  EXPECT_EQ(observedLocalMasterStatistic<7>(Y, y, M_inv, dof), 0.0);
+  EXPECT_EQ(observedLocalMasterStatistic<7>(Y, y, M, dof), 0.0);
   EXPECT_EQ(dof, 0);
 }
 
