@@ -145,14 +145,14 @@ bool LocalizerCore::droppedAsLate(InputSlot& slot, double stamp_s, double now_s)
   return true;
 }
 
-bool LocalizerCore::feedsTrack(const InputParams& p) {
-  return p.type == InputType::kGps ||
-         (p.use_yaw_rate && (p.type == InputType::kOdometry || p.type == InputType::kTwist || p.type == InputType::kImu));
+bool LocalizerCore::feedsTrack(const InputSlot& slot) {
+  const auto& row_of = slot.info->traits.yaw_rate_row;
+  return slot.info->traits.gps_track || (row_of && row_of(slot.params) >= 0);
 }
 
-void LocalizerCore::feedTrack(const InputParams& p, const Conversion& c, double t_s) {
+void LocalizerCore::feedTrack(const InputSlot& slot, const Conversion& c, double t_s) {
   if (c.status != Conversion::Status::kOk || c.measurements.empty() || !initialized()) return;
-  if (auto w = yawRateOf(p, c.measurements.front())) {
+  if (auto w = yawRateOf(slot, c.measurements.front())) {
     for (auto& other : inputs_) {
       if (other.reinit) other.reinit->addYawRate(t_s, *w);
     }

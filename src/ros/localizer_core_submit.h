@@ -55,9 +55,9 @@ void LocalizerCore::submitMessage(std::size_t input, const Msg& msg, double now_
   // Before the conversion, so that a link's backlog costs no conversions; but GPS fixes and yaw rates are
   // converted all the same: they make the track a lost heading is re-initialized from (heading_loss.cpp).
   const bool late = droppedAsLate(slot, stamp_s, now_s);
-  if (late && !feedsTrack(slot.params)) return;
+  if (late && !feedsTrack(slot)) return;
   Conversion c = convert(msg, context(slot));
-  if (late) return feedTrack(slot.params, c, stamp_s + slot.params.time_offset_s);
+  if (late) return feedTrack(slot, c, stamp_s + slot.params.time_offset_s);
   if (c.status == Conversion::Status::kNotReady && c.stamp_s <= 0.0) c.stamp_s = stamp_s;
   if (c.status == Conversion::Status::kWaitForTransform && now_s - stamp_s < params_.transform_timeout_s) {
     // Keep a copy and retry at the next update: a transform is often just a little behind.

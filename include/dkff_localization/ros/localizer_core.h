@@ -188,9 +188,9 @@ class LocalizerCore {
   /// Counts and drops a message older than the watermark's release - out_of_order_window (input_watermark.h).
   bool droppedAsLate(InputSlot& slot, double stamp_s, double now_s);
   /// Whether an input's messages feed the re-initialization's track (GPS fixes, yaw rates), late ones too.
-  static bool feedsTrack(const InputParams& p);
+  static bool feedsTrack(const InputSlot& slot);
   /// A late message's yaw rate for the track (its GPS fix went in during the conversion).
-  void feedTrack(const InputParams& p, const Conversion& c, double t_s);
+  void feedTrack(const InputSlot& slot, const Conversion& c, double t_s);
   /// Wraps a measurement of the slot's input for the augmented state: its time offset, its calibration.
   void wrapForAugmentedState(const InputSlot& slot, core::Measurement& m) const;
   /// The vehicle model augmented with the inputs' online time offsets and calibrations; null when none.
