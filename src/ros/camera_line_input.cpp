@@ -5,6 +5,8 @@
 #include <cmath>
 #include <utility>
 
+#include "dkff_localization/core/association.h"
+#include "dkff_localization/core/gating.h"
 #include "dkff_localization/core/measurements/camera_line.h"
 #include "dkff_localization/core/measurements/polyline_segment.h"
 #include "dkff_localization/ros/camera_common.h"
@@ -22,6 +24,35 @@ std::shared_ptr<core::CameraLine> lineModel(const MapPolylineElement& polyline,
   const auto seg = core::selectPolylineSegment(polyline.points_m, *cam, *ctx.state, ctx.idx, endpoints);
   if (!seg) return nullptr;
   return std::make_shared<core::CameraLine>(cam, seg->a_map_m, seg->b_map_m);
+}
+
+/// With the map's error added to R, the gate of every candidate widens alike, although that error, common to
+/// them all, does not tell them apart: two neighbouring segments of one marking fall inside it and the detection
+/// is dropped as ambiguous (real04 seed 1: 2,959 of 4,754 lines). So the candidate is chosen here with the
+/// detection's own R (S = H P H^T + R, the local filter's gate probability): when exactly one is inside that
+/// gate it becomes the only candidate; otherwise the filter associates as usual, with the widened R.
+void associateWithOwnCovariance(core::Measurement& m, const InputContext& ctx, double gate_probability) {
+  if (m.candidates.size() < 2 || !ctx.covariance) return;
+  const int n = ctx.idx.size;
+  if (ctx.covariance->rows() < n) return;
+  const core::Matrix P = ctx.covariance->topLeftCorner(n, n);
+  std::vector<core::CandidateScore> scores;
+  for (const auto& model : m.candidates) {
+    core::CandidateScore score;
+    core::Vector h;
+    core::Matrix H;
+    if (model->evaluate(*ctx.state, ctx.idx, h, H)) {
+      const Eigen::Matrix2d S = H * P * H.transpose() + Eigen::Matrix2d(m.R);
+      const core::Vector r = model->residual(m.z, h);
+      const Eigen::LDLT<Eigen::Matrix2d> ldlt(S);
+      score.valid = ldlt.info() == Eigen::Success && ldlt.isPositive() && r.allFinite();
+      if (score.valid) score.d2 = r.dot(ldlt.solve(Eigen::Vector2d(r)));
+    }
+    scores.push_back(score);
+  }
+  const double q = core::chiSquareQuantile(gate_probability > 0.0 ? gate_probability : 0.999, 2);
+  const core::AssociationResult a = core::associateNearest(scores, q);
+  if (a.status == core::AssociationStatus::kAssociated) m.candidates = {m.candidates[a.index]};
 }
 
 }  // namespace
@@ -44,6 +75,8 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
   Conversion made = makeCameraProjection(msg.header.frame_id, msg.header.stamp, ctx, cam);
   if (made.status != Conversion::Status::kOk) return made;
   const core::ProjectionMatrix pm = cam->projection(*ctx.state, ctx.idx);
+  const bool map_error = p.map_horizontal_stddev_m > 0.0 || p.map_vertical_stddev_m > 0.0;
+  std::vector<Eigen::Matrix2d> map_covariances;  // per measurement: what the map's error adds to its R
 
   for (ImageLine line : msg.lines) {
     std::string why;
@@ -121,7 +154,20 @@ Conversion convertCameraLines(const ImageLineArray& msg, const InputContext& ctx
       ++c.no_candidate_items;
       continue;
     }
+    if (map_error) {  // at the nearest candidate: the others predict nearly the same image line
+      associateWithOwnCovariance(m, ctx, p.filter.gate_probability);
+      const auto& line_model = static_cast<const core::CameraLine&>(*m.candidates.front());
+      map_covariances.push_back(line_model.mapErrorCovariance(*ctx.state, ctx.idx, p.map_horizontal_stddev_m,
+                                                              p.map_vertical_stddev_m));
+    }
     c.measurements.push_back(std::move(m));
+  }
+  // The map's error is smooth over tens of metres: one error d for all n lines of the frame, e_i = J_i d.
+  // Fused as independent they would count d n times. Since (sum J_i d)(...)^T <= n sum J_i d d^T J_i^T, R_i + n
+  // J_i S J_i^T bounds the joint covariance from above (docs/MODEL.md, "Map error of the lane lines").
+  const double n = static_cast<double>(c.measurements.size());
+  for (size_t i = 0; i < map_covariances.size(); ++i) {
+    c.measurements[i].R = Eigen::Matrix2d(Eigen::Matrix2d(c.measurements[i].R) + n * map_covariances[i]);
   }
   return c;
 }

@@ -223,6 +223,11 @@ Keys cameraKeys(bool lines) {
                                                   "larger: a few degrees match a detection to the wrong segment of a "
                                                   "curved polyline; 0 = never wait").nonNegative(),
                        [](auto& p) -> auto& { return p.max_yaw_stddev_rad; }));
+  k.push_back(field<S>(P("map_horizontal_stddev", "m", "stddev of the map's marking positions, horizontal: "
+                                                       "common to a frame's lines, added to their R").nonNegative(),
+                       [](auto& p) -> auto& { return p.map_horizontal_stddev_m; }));
+  k.push_back(field<S>(P("map_vertical_stddev", "m", "the same, vertical (the map's heights)").nonNegative(),
+                       [](auto& p) -> auto& { return p.map_vertical_stddev_m; }));
   return k;
 }
 

@@ -82,6 +82,10 @@ struct InputParams {
   /// predicted lines by ~100 px, the detection is matched to the wrong segment of a curved polyline, and the
   /// update converges to a wrong pose with a tight covariance. 0 = no wait (for a start at a known pose).
   double max_yaw_stddev_rad = 0.0;
+  /// camera_lines: [m] stddev of the map's marking positions (horizontal, vertical), an error common to all
+  /// lines of a frame: added to each line's R, times the number of lines in the message (docs/MODEL.md)
+  double map_horizontal_stddev_m = 0.0;
+  double map_vertical_stddev_m = 0.0;
   double min_depth_m = 0.5;               ///< [m] camera: points closer in front of the camera are not used
   /// camera: the detections are in the rectified image; false: in the raw image, rectified with the
   /// CameraInfo's K, D, R, P before fusion (camera_rectification.h)

@@ -82,7 +82,8 @@ def main(argv=None):
     p = argparse.ArgumentParser(description="Realistic drives on real roads (docs/EVALUATION.md): simulate to "
                                 "bags, replay with dkff_replay, score against the truth and the targets.")
     p.add_argument("--routes", type=int, default=10, help="routes of the real map (0: demo town only)")
-    p.add_argument("--seeds", type=int, default=3, help="seeds 1..N per route")
+    p.add_argument("--seeds", type=int, default=3, help="seeds per route: FIRST..FIRST+N-1")
+    p.add_argument("--first-seed", type=int, default=1, help="first seed [1] (e.g. 4 for unseen drives)")
     p.add_argument("--profiles", default="car,skid", help="comma-separated: car, skid")
     p.add_argument("--sets", default="a,b",
                    help="comma-separated sensor sets: a (GPS+odometry+IMU), b (+lines, landmarks)")
@@ -119,7 +120,8 @@ def main(argv=None):
         print("evaluate_real_roads: no drives (the real map is absent and --no-demo)", file=sys.stderr)
         return 1
     try:
-        results = rr.run(drives, list(range(1, a.seeds + 1)), profiles, sets, a.out, calibration, override,
+        seeds = list(range(a.first_seed, a.first_seed + a.seeds))
+        results = rr.run(drives, seeds, profiles, sets, a.out, calibration, override,
                          a.duration, a.keep_bags)
     except ExperimentError as e:
         print("evaluate_real_roads: %s" % e, file=sys.stderr)

@@ -34,6 +34,12 @@ class CameraLine : public MeasurementModel {
   bool evaluateSparse(const Vector& x, const StateIndex& idx, const ConstVectorRef& z, double* r,
                       SparseJacobian& J) const override;
 
+  /// Covariance [px^2, rad^2] that an error d of the map segment adds to z, d common to both endpoints (a
+  /// smooth survey error) with variance diag(sigma_xy^2, sigma_xy^2, sigma_z^2): J diag J^T with J = dh/dd.
+  /// Zero where h cannot be evaluated.
+  Eigen::Matrix2d mapErrorCovariance(const Vector& x, const StateIndex& idx, double sigma_xy_m,
+                                     double sigma_z_m) const;
+
   const Vector3& a_map_m() const { return a_map_m_; }
   const Vector3& b_map_m() const { return b_map_m_; }
 
