@@ -185,7 +185,9 @@ robustness:                 # bounds on what is accepted (docs/ROBUSTNESS.md)
 #             max_candidates [30]; camera_lines also polyline_types [list, []: all types] and
 #             max_yaw_stddev [rad, 0 = never wait: lines wait while the heading stddev is larger, since a few
 #             degrees match a detection to the wrong segment of a curved polyline and the update converges to
-#             a wrong pose with a tight covariance; 0.02 after a GPS start, config/full_sensor_suite.yaml]
+#             a wrong pose with a tight covariance; 0.02 after a GPS start, config/full_sensor_suite.yaml],
+#             map_vertical_stddev, map_horizontal_stddev [m, 0: an exact map; the map's marking error relative
+#             to the road under the car, common to a frame's lines, added to their R (docs/MODEL.md)]
 inputs:
   - name: gps
     type: gps

@@ -45,10 +45,11 @@ inputs:
     # Lines wait while the heading stddev exceeds 0.02 rad (the start's is 0.1): matched then, the first
     # lines pulled a standing car 2-4 m along the road with a tight covariance (real03 and real05 seed 1).
     max_yaw_stddev: 0.02
-    # The map's marking heights are a survey's, with a smooth error (0.05 m here) common to every line of a
-    # frame: added to each line's R, times the frame's line count (docs/MODEL.md). Without it the lines held
-    # the position to 1-2 cm with 2-4 cm errors (real04 seed 1: NEES 3.4, 81 % inside the 95 % ellipse).
-    map_vertical_stddev: 0.05    # [m]
+    # The map's marking heights are a survey's, with a smooth error common to every line of a frame: added to
+    # each line's R, times the frame's line count (docs/MODEL.md). Without it the lines held the position to
+    # 1-2 cm with 2-4 cm errors (real04 seed 1: NEES 3.4, 81 % inside the 95 % ellipse). 0.01 m: the map's
+    # 0.05 m error (50 m correlation) relative to the road under the car, 10 m ahead.
+    map_vertical_stddev: 0.01    # [m]
     map_horizontal_stddev: 0.0   # [m] this map's positions are exact; set a real map's accuracy
   - name: lidar_landmarks        # map_id 0: associated by the localizer
     type: points3d

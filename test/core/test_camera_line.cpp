@@ -140,22 +140,23 @@ TEST(CameraLine, MapErrorCovarianceIsThatOfMovingTheVehicleTheOtherWay) {
   // Moving the segment by d is moving the vehicle by -d: in 3D the covariance a map error of stddev s adds is
   // s^2 H_p H_p^T with H_p the position columns of the analytic Jacobian; in 2D its horizontal part is.
   std::mt19937 rng(33);
-  for (const StateIndex& idx : {StateIndex::filter3d(), StateIndex::filter2d()}) {
-    for (int trial = 0; trial < 30; ++trial) {
-      const auto cam = testCamera(0.1);
-      const Vector x = randomState(idx, rng);
-      const CameraLine line(cam, randomPointInView(*cam, x, idx, rng), randomPointInView(*cam, x, idx, rng));
-      Vector h;
-      Matrix H;
-      ASSERT_TRUE(line.evaluate(x, idx, h, H));
-      const double s = 0.05;
-      Eigen::Matrix2d expected = s * s * (H.col(idx.x) * H.col(idx.x).transpose() +
-                                          H.col(idx.y) * H.col(idx.y).transpose());
-      if (StateIndex::has(idx.z)) expected += s * s * H.col(idx.z) * H.col(idx.z).transpose();
-      const Eigen::Matrix2d got = line.mapErrorCovariance(x, idx, s, StateIndex::has(idx.z) ? s : 0.0);
-      EXPECT_NEAR((got - expected).norm(), 0.0, 1e-5 * expected.norm() + 1e-12);
-      EXPECT_GT(line.mapErrorCovariance(x, idx, 0.0, s).trace(), 0.0);  // heights move the image in 2D too
+  const double s = 0.05;
+  for (int trial = 0; trial < 60; ++trial) {
+    const StateIndex idx = trial % 2 ? StateIndex::filter2d() : StateIndex::filter3d();
+    const auto cam = testCamera(0.1);
+    const Vector x = randomState(idx, rng);
+    const Vector3 a = randomPointInView(*cam, x, idx, rng);
+    const CameraLine line(cam, a, randomPointInView(*cam, x, idx, rng));
+    Vector h;
+    Matrix H;
+    ASSERT_TRUE(line.evaluate(x, idx, h, H));
+    Eigen::Matrix2d expected = Eigen::Matrix2d::Zero();
+    for (int column : {idx.x, idx.y, idx.z}) {
+      if (StateIndex::has(column)) expected += s * s * H.col(column) * H.col(column).transpose();
     }
+    const Eigen::Matrix2d got = line.mapErrorCovariance(x, idx, s, StateIndex::has(idx.z) ? s : 0.0);
+    EXPECT_NEAR((got - expected).norm(), 0.0, 1e-5 * expected.norm() + 1e-12);
+    EXPECT_GT(line.mapErrorCovariance(x, idx, 0.0, s).trace(), 0.0);  // heights move the image in 2D too
   }
   EXPECT_EQ(CameraLine(testCamera(), Vector3(-5, 1, 0), Vector3(-6, 1, 0))  // behind the camera
                 .mapErrorCovariance(Vector::Zero(StateIndex::filter3d().size), StateIndex::filter3d(), 1.0, 1.0)

@@ -20,9 +20,8 @@ def _drive(rank=1):
         drive = rr.real_map_drives(rank)[rank - 1]
     else:
         drive = rr.demo_town_drive()
-    # The exact map: the bounds below were set on it. The realistic map height error (0.05 m) costs this drive
-    # 0.008 m of lateral RMSE (0.113 -> 0.121 m) and raises its NEES from 3.4 to 4.5; the evaluation measures
-    # it (docs/EVALUATION.md, "Real roads"), test_the_map_has_a_height_error checks that it is there.
+    # The exact map: the bounds below were set on it. The evaluation measures the realistic map's height error
+    # (docs/EVALUATION.md, "Real roads"); test_the_map_has_a_height_error checks that it is there.
     drive.sim = deep_merge(dict(drive.sim, vehicle={"stops": []}), {"map": {"height_error_m": 0.0}})
     return drive
 
@@ -107,14 +106,15 @@ def test_no_divergence_in_turns(which, request):
         s["max_horizontal_m"], s["time_of_max_s"])
 
 
-@pytest.mark.parametrize("which", ["car_a", pytest.param("car_b", marks=pytest.mark.xfail(
-    strict=True, reason="with the lane lines fused the NEES mean is 3.4 on this drive (80 % inside the 95 % "
-    "ellipse; 3.5 and 77 % without the map's road height): the errors after the start and in the turns are 2-3 "
-    "stddev once the lines hold the position to 1-3 cm (docs/EVALUATION.md, Real roads)"))])
+@pytest.mark.parametrize("which", ["car_a", "car_b"])
 def test_covariance_not_overconfident(which, request):
+    # Issue 16 item 4 on this drive, with and without the map features. Set (b): 2.5, 91 % inside (25 Dec); it
+    # was 3.4, 80 % (a strict xfail) before the map's error was part of the lines' R. config/real_roads_*.yaml
+    # declare a 0.01 m relative height error, which this exact map does not have.
     s = request.getfixturevalue(which)
     assert s["nees_mean"] <= 3.0, "2D NEES mean %.1f (%.0f %% inside the 95 %% ellipse)" % (
         s["nees_mean"], 100.0 * s["nees_in95"])
+    assert s["nees_in95"] >= 0.90, "%.0f %% inside the 95 %% ellipse" % (100.0 * s["nees_in95"])
 
 
 def test_the_road_height_from_the_map_is_fused(car_b):
