@@ -93,23 +93,19 @@ bool CameraLine::line(const Vector& x, const StateIndex& idx, double* h, SparseJ
 
 Eigen::Matrix2d CameraLine::mapErrorCovariance(const Vector& x, const StateIndex& idx, double sigma_xy_m,
                                                double sigma_z_m) const {
-  // dh/dd by central differences of the segment moved by +-eps along each map axis: exact to O(eps^2), and
-  // the same in both layouts (in 2D the height is no state, yet the marking's height still moves its image).
-  constexpr double eps = 1e-3;  // [m]
-  const double sigmas[3] = {sigma_xy_m, sigma_xy_m, sigma_z_m};
+  // dh/dd by central differences of the moved segment (O(eps^2)); alike in 2D, where the height is no state.
+  const double eps = 1e-3, sigmas[3] = {sigma_xy_m, sigma_xy_m, sigma_z_m};
   Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
   for (int k = 0; k < 3; ++k) {
-    if (!(sigmas[k] > 0.0)) continue;
     const Vector3 d = eps * Vector3::Unit(k);
     Vector h_plus, h_minus, r;
     Matrix H;
+    if (!(sigmas[k] > 0.0)) continue;
     if (!CameraLine(cam_, a_map_m_ + d, b_map_m_ + d).evaluate(x, idx, h_plus, H) ||
-        !CameraLine(cam_, a_map_m_ - d, b_map_m_ - d).evaluate(x, idx, h_minus, H)) {
+        !CameraLine(cam_, a_map_m_ - d, b_map_m_ - d).evaluate(x, idx, h_minus, H))
       return Eigen::Matrix2d::Zero();
-    }
-    residualInto(h_plus, h_minus, r);  // the sign and wrap rule of the residual (rho near 0, gamma near pi)
-    const Vector2 j = r / (2.0 * eps);
-    C += sigmas[k] * sigmas[k] * j * j.transpose();
+    residualInto(h_plus, h_minus, r);  // the residual's sign and wrap rule (rho near 0, gamma near pi)
+    C += (sigmas[k] * sigmas[k] / (4.0 * eps * eps)) * r * r.transpose();
   }
   return C;
 }
