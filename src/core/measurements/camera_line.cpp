@@ -91,6 +91,25 @@ bool CameraLine::line(const Vector& x, const StateIndex& idx, double* h, SparseJ
   return check == 0.0;
 }
 
+Eigen::Matrix2d CameraLine::mapErrorCovariance(const Vector& x, const StateIndex& idx, double sigma_xy_m,
+                                               double sigma_z_m) const {
+  // dh/dd by central differences of the moved segment (O(eps^2)); alike in 2D, where the height is no state.
+  const double eps = 1e-3, sigmas[3] = {sigma_xy_m, sigma_xy_m, sigma_z_m};
+  Eigen::Matrix2d C = Eigen::Matrix2d::Zero();
+  for (int k = 0; k < 3; ++k) {
+    const Vector3 d = eps * Vector3::Unit(k);
+    Vector h_plus, h_minus, r;
+    Matrix H;
+    if (!(sigmas[k] > 0.0)) continue;
+    if (!CameraLine(cam_, a_map_m_ + d, b_map_m_ + d).evaluate(x, idx, h_plus, H) ||
+        !CameraLine(cam_, a_map_m_ - d, b_map_m_ - d).evaluate(x, idx, h_minus, H))
+      return Eigen::Matrix2d::Zero();
+    residualInto(h_plus, h_minus, r);  // the residual's sign and wrap rule (rho near 0, gamma near pi)
+    C += (sigmas[k] * sigmas[k] / (4.0 * eps * eps)) * r * r.transpose();
+  }
+  return C;
+}
+
 bool CameraLine::lineResidual(double z_rho, double z_gamma, const double* h, double* r) {
   const double dgamma = wrapAngle(z_gamma - h[1]);
   if (std::abs(dgamma) <= 0.5 * M_PI) {
