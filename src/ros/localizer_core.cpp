@@ -206,11 +206,7 @@ void LocalizerCore::apply(std::size_t input, Conversion c, double now_s) {
     return;
   }
   if (!initialized() && params_.initialization.mode == "pose") maybeInitializeAtPose(t_s);
-  if (auto w = yawRateOf(slot, c.measurements.front()); w && initialized()) {
-    for (auto& other : inputs_) {
-      if (other.reinit) other.reinit->addYawRate(t_s, *w);
-    }
-  }
+  feedTrack(slot, c, t_s);  // the yaw rate, for a re-initialization's GPS track
   if (!initialized()) {
     // The GPS track's heading is that of its middle: the measured yaw rate carries it to the track's end.
     if (auto w = yawRateOf(slot, c.measurements.front())) initializer_.addYawRate(t_s, *w);

@@ -202,6 +202,17 @@ class ReliabilityTest : public ::testing::Test {
     return std::sqrt(P(core_->stateIndex().yaw, core_->stateIndex().yaw));
   }
 
+  /// Driving straight on over [40 s, 60 s) after a silent corner and its backlog: never confidently wrong, the
+  /// heading declared lost and the filter re-initialized once from the GPS track (input 0).
+  void expectLostHeadingRecoveredFromGps(Vehicle& truth) {
+    truth.w = 0.0;
+    double worst_m = 0.0;
+    const int confidently_wrong = confidentlyWrongWhileDriving(truth, 40.0, 60.0, &worst_m);
+    EXPECT_EQ(confidently_wrong, 0) << "worst " << worst_m << " m\n" << log_;
+    EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
+    EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
+  }
+
   /// Horizontal error [m] and horizontal position stddev [m] at t_s.
   void error(double t_s, const Vehicle& truth, double& error_m, double& stddev_m) const {
     core::Vector x;

@@ -71,12 +71,7 @@ TEST_F(ReliabilityTest, TheHoleInABacklogDeliveredAfterALinkCutIsASilence) {
   core_->update(40.0);
   EXPECT_EQ(core_->inputStats(1).waiting, 15u);  // the 15 messages after the hole wait, the odometry's ...
   EXPECT_EQ(core_->inputStats(2).waiting, 15u);  // ... and the IMU's, after the IMU's older ones were fused
-  truth.w = 0.0;
-  double worst_m = 0.0;
-  const int confidently_wrong = confidentlyWrongWhileDriving(truth, 40.0, 60.0, &worst_m);
-  EXPECT_EQ(confidently_wrong, 0) << "worst " << worst_m << " m\n" << log_;
-  EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
-  EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
+  expectLostHeadingRecoveredFromGps(truth);
   double e = 0.0, sd = 0.0;
   error(60.0, truth, e, sd);
   EXPECT_LT(e, 1.0);
@@ -149,12 +144,7 @@ TEST_F(ReliabilityTest, AStreamOfSteeringAnglesIsNoEndOfTheSilence) {
     core_->addSteering(3, a, 40.0);
   }
   core_->update(40.0);
-  truth.w = 0.0;
-  double worst_m = 0.0;
-  const int confidently_wrong = confidentlyWrongWhileDriving(truth, 40.0, 60.0, &worst_m);
-  EXPECT_EQ(confidently_wrong, 0) << "worst " << worst_m << " m\n" << log_;
-  EXPECT_NE(errors_.find("heading lost"), std::string::npos) << errors_;
-  EXPECT_EQ(core_->inputStats(0).reinitializations, 1u) << log_;
+  expectLostHeadingRecoveredFromGps(truth);
 }
 
 // A direct heading measurement (here an IMU fusing its orientation's yaw; heading_loss.cpp asks the model, not

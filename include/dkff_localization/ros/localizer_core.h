@@ -189,7 +189,7 @@ class LocalizerCore {
   bool droppedAsLate(InputSlot& slot, double stamp_s, double now_s);
   /// Whether an input's messages feed the re-initialization's track (GPS fixes, yaw rates), late ones too.
   static bool feedsTrack(const InputSlot& slot);
-  /// A late message's yaw rate for the track (its GPS fix went in during the conversion).
+  /// A message's yaw rate for the re-initializations' GPS tracks, late ones too (a fix goes in at its conversion).
   void feedTrack(const InputSlot& slot, const Conversion& c, double t_s);
   /// Wraps a measurement of the slot's input for the augmented state: its time offset, its calibration.
   void wrapForAugmentedState(const InputSlot& slot, core::Measurement& m) const;
